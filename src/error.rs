@@ -1,0 +1,206 @@
+//! The crate's one error type.
+//!
+//! Every variant says *what* went wrong, *where* (scene path, or simulation
+//! time, step and body/element) and, through [`Error::hint`], what to try.
+
+use std::fmt;
+
+/// Where a failure happened during a simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct At {
+    /// Physical time of the step being solved (s).
+    pub time: f64,
+    /// Index of the step being solved (1 = first step; 0 = initial state or statics).
+    pub step: usize,
+}
+
+impl fmt::Display for At {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "t = {:.6e} s (step {})", self.time, self.step)
+    }
+}
+
+/// All failures of flexmb: invalid input and failed or unphysical solutions.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// The scene text is not valid JSON or does not match the scene format.
+    SceneParse {
+        /// serde_json's message, with line and column.
+        message: String,
+    },
+    /// The scene parsed but a value is invalid.
+    InvalidScene {
+        /// Path of the offending field, e.g. `bodies.beam.elements`.
+        location: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A joint constrains what another joint already fixes.
+    OverConstrained {
+        /// Path of the redundant joint, e.g. `joints[1]`.
+        location: String,
+        /// What is constrained twice.
+        message: String,
+    },
+    /// Newton's iteration did not converge within its iteration budget.
+    NewtonFailed {
+        /// Where.
+        at: At,
+        /// Iterations done.
+        iterations: usize,
+        /// Last weighted increment norm (dimensionless, relative to the model length).
+        increment: f64,
+    },
+    /// The iteration matrix could not be factorised.
+    Singular {
+        /// Where.
+        at: At,
+        /// What that usually means for this kind of run.
+        reason: String,
+    },
+    /// A coordinate or multiplier became NaN or infinite.
+    NonFinite {
+        /// Where.
+        at: At,
+        /// Which quantity.
+        what: String,
+    },
+    /// An element left the validity range of the linear stiffness model.
+    StrainLimit {
+        /// Where.
+        at: At,
+        /// Body name.
+        body: String,
+        /// Element index within the body (0-based).
+        element: usize,
+        /// The element's chord strain.
+        strain: f64,
+        /// The admissible bound on |strain|.
+        limit: f64,
+    },
+    /// Reading or writing a file failed.
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidScene`].
+    pub(crate) fn invalid(location: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::InvalidScene {
+            location: location.into(),
+            message: message.into(),
+        }
+    }
+
+    /// A suggestion of what to try, for the user.
+    pub fn hint(&self) -> &'static str {
+        match self {
+            Error::SceneParse { .. } => "check the scene against the format in the README",
+            Error::InvalidScene { .. } => "fix the value named above",
+            Error::OverConstrained { .. } => "remove the redundant joint",
+            Error::NewtonFailed { .. } => {
+                "reduce the step, add numerical damping (gamma > 1/2), or refine the mesh"
+            }
+            Error::Singular { .. } => {
+                "check that every body is held (a free mechanism has no static equilibrium)"
+            }
+            Error::NonFinite { .. } => "reduce the step or check the parameters for extreme values",
+            Error::StrainLimit { .. } => {
+                "refine the mesh (more elements), reduce the step, or stiffen the beam: \
+                 the linear stiffness model is valid for small strain only"
+            }
+            Error::Io { .. } => "check the path and its permissions",
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::SceneParse { message } => write!(f, "invalid scene file: {message}"),
+            Error::InvalidScene { location, message } => write!(f, "{location}: {message}"),
+            Error::OverConstrained { location, message } => {
+                write!(f, "{location}: over-constrained: {message}")
+            }
+            Error::NewtonFailed {
+                at,
+                iterations,
+                increment,
+            } => write!(
+                f,
+                "Newton did not converge at {at}: {iterations} iterations, \
+                 last relative increment {increment:.3e}"
+            ),
+            Error::Singular { at, reason } => {
+                write!(f, "singular iteration matrix at {at}: {reason}")
+            }
+            Error::NonFinite { at, what } => write!(f, "non-finite {what} at {at}"),
+            Error::StrainLimit {
+                at,
+                body,
+                element,
+                strain,
+                limit,
+            } => write!(
+                f,
+                "unphysical solution at {at}: body '{body}' element {element} has chord \
+                 strain {strain:.4} beyond the linear model's bound |strain| <= {limit}"
+            ),
+            Error::Io { path, message } => write!(f, "{path}: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// A state that is not physical, found by a system; the integrator adds
+/// where (time, step) and turns it into an [`Error`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Violation {
+    /// An element's chord strain beyond the model's bound.
+    Strain {
+        /// Body name.
+        body: String,
+        /// Element index within the body.
+        element: usize,
+        /// The strain.
+        strain: f64,
+        /// The bound.
+        limit: f64,
+    },
+    /// A non-finite value.
+    NonFinite {
+        /// Which quantity.
+        what: String,
+    },
+}
+
+impl Violation {
+    /// The error this violation is at `at`.
+    pub fn at(self, at: At) -> Error {
+        match self {
+            Violation::Strain {
+                body,
+                element,
+                strain,
+                limit,
+            } => Error::StrainLimit {
+                at,
+                body,
+                element,
+                strain,
+                limit,
+            },
+            Violation::NonFinite { what } => Error::NonFinite { at, what },
+        }
+    }
+}

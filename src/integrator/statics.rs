@@ -1,0 +1,44 @@
+//! Static equilibrium `Q_int(q) - F_ext + Phi_q^T lambda = 0, Phi = 0` by
+//! Newton, with load stepping when the full load fails: the load factor
+//! advances by an increment that halves on failure and doubles on success.
+
+use super::newton::{Failure, Newton};
+use super::{Dae, Stats};
+use crate::error::{At, Error};
+
+/// Smallest load increment tried before giving up.
+const MIN_LOAD_STEP: f64 = 1.0 / 1024.0;
+
+const SINGULAR_STATIC: &str = "the structure is a mechanism (a rigid-body motion is not held by any joint), \
+     or a constraint is redundant; a free mechanism such as a pendulum has no static equilibrium to find";
+
+/// Solves for the static equilibrium from `q0`; returns `(q, lambda, stats)`.
+pub fn solve_static<D: Dae>(
+    dae: &mut D,
+    newton: &mut Newton,
+    q0: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>, Stats), Error> {
+    let mut q = q0.to_vec();
+    let mut lambda = vec![0.0; dae.n_lambda()];
+    let (mut q_try, mut l_try) = (q.clone(), lambda.clone());
+    let (mut load, mut inc) = (0.0_f64, 1.0_f64);
+    let at = At { time: 0.0, step: 0 };
+    while load < 1.0 {
+        let target = (load + inc).min(1.0);
+        q_try.copy_from_slice(&q);
+        l_try.copy_from_slice(&lambda);
+        match newton.solve(dae, 0.0, 0.0, q0, target, &mut q_try, &mut l_try) {
+            Ok(_) => {
+                std::mem::swap(&mut q, &mut q_try);
+                std::mem::swap(&mut lambda, &mut l_try);
+                load = target;
+                inc *= 2.0;
+            }
+            Err(Failure::Singular) => return Err(Failure::Singular.at(at, SINGULAR_STATIC)),
+            Err(f) if inc <= MIN_LOAD_STEP => return Err(f.at(at, SINGULAR_STATIC)),
+            Err(_) => inc *= 0.5,
+        }
+    }
+    dae.check_state(&q).map_err(|v| v.at(at))?;
+    Ok((q, lambda, newton.stats()))
+}

@@ -1,0 +1,71 @@
+//! # flexmb: flexible multibody dynamics with planar ANCF beams
+//!
+//! flexmb simulates planar mechanisms of large-deformation beams. Beams use
+//! the absolute nodal coordinate formulation (ANCF, gradient-deficient
+//! cubic cable element) with the linear stiffness model of Berzeri &
+//! Shabana (2000), as in Kim et al. (2017), *Non-dimensional analysis of a
+//! two-dimensional beam using a linear stiffness matrix in ANCF*.
+//!
+//! ## Equations
+//! Bodies and joints assemble the augmented index-3 DAE
+//!
+//! ```text
+//! M q'' + Q_int(q) + Phi_q^T lambda = F_ext,     Phi(q, t) = 0
+//! ```
+//!
+//! solved by Newmark's implicit method with Newton iterations on the
+//! consistent tangent and a sparse LU (faer) whose symbolic analysis is done
+//! once. An optional non-dimensional layer ([`scaling`]) rescales the whole
+//! system by length, force and time scales; bodies and joints never see it.
+//!
+//! ## Units
+//! Scenes, models and every output are SI (m, kg, s, N, Pa). ANCF slopes are
+//! dimensionless. Scaled quantities exist only between [`system`] and
+//! [`integrator`].
+//!
+//! ## Data flow
+//! ```text
+//! Scene (serde) -> Model (validated) -> System (scaled DAE) -> integrator
+//!     (Newmark / statics, Newton) -> SparseLu -> Recorder -> Trajectory (SI) -> CSV / JSON
+//! ```
+//!
+//! ## Example
+//! The paper's cantilever with 10 elements: static tip deflection against
+//! the closed form `q L^4 / (8 E I)`, then 0.1 s of dynamics.
+//!
+//! ```
+//! use flexmb::{samples, simulation};
+//!
+//! let scene = samples::cantilever(10);
+//! let eq = simulation::solve_static(&scene)?;
+//! let tip = eq.sensor("tip").unwrap()[1];
+//! let exact = samples::cantilever_exact_tip();
+//! assert!(((tip - exact) / exact).abs() < 1e-5);
+//!
+//! let mut scene = samples::cantilever(10);
+//! scene.solver.end_time = 0.1;
+//! let run = simulation::run(&scene)?;
+//! assert_eq!(run.stats.steps, 100);
+//! let y = run.trajectory.sensor("tip").unwrap().last().unwrap()[1];
+//! assert!(y < 0.0 && y > 2.0 * exact);
+//! # Ok::<(), flexmb::Error>(())
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod integrator;
+pub mod linalg;
+pub mod model;
+pub mod output;
+pub mod samples;
+pub mod scaling;
+pub mod scene;
+pub mod simulation;
+pub mod system;
+
+pub use error::{Error, Result};
+pub use model::Model;
+pub use scaling::Scales;
+pub use scene::Scene;
+pub use simulation::{Run, Simulation};

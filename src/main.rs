@@ -1,0 +1,133 @@
+//! The `flexmb` command line, thin over the library:
+//!
+//! ```text
+//! flexmb run SCENE.json [--csv FILE] [--json]
+//! flexmb static SCENE.json [--json]
+//! ```
+//!
+//! Exit codes: 0 success, 1 failed or unphysical solution, 2 invalid input
+//! or usage.
+
+use std::process::ExitCode;
+
+use flexmb::{Error, Scene, Simulation};
+
+const USAGE: &str = "usage:
+  flexmb run SCENE.json [--csv FILE] [--json]   dynamic run; sensor history as CSV, summary as JSON
+  flexmb static SCENE.json [--json]             static equilibrium";
+
+/// Parsed command line.
+struct Args {
+    command: String,
+    scene: String,
+    csv: Option<String>,
+    json: bool,
+}
+
+fn parse_args(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
+    let command = it.next().ok_or("missing command")?;
+    if command != "run" && command != "static" {
+        return Err(format!("unknown command '{command}'"));
+    }
+    let mut args = Args {
+        command,
+        scene: String::new(),
+        csv: None,
+        json: false,
+    };
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--json" => args.json = true,
+            "--csv" if args.command == "run" => {
+                args.csv = Some(it.next().ok_or("--csv needs a file name")?);
+            }
+            _ if a.starts_with('-') => return Err(format!("unknown option '{a}'")),
+            _ if args.scene.is_empty() => args.scene = a,
+            _ => return Err(format!("unexpected argument '{a}'")),
+        }
+    }
+    if args.scene.is_empty() {
+        return Err("missing scene file".into());
+    }
+    Ok(args)
+}
+
+/// Input errors exit with 2, solution failures with 1.
+fn exit_code(e: &Error) -> u8 {
+    match e {
+        Error::SceneParse { .. }
+        | Error::InvalidScene { .. }
+        | Error::OverConstrained { .. }
+        | Error::Io { .. } => 2,
+        _ => 1,
+    }
+}
+
+fn execute(args: &Args) -> Result<String, Error> {
+    let scene = Scene::from_file(&args.scene)?;
+    let sim = Simulation::new(&scene)?;
+    if args.command == "static" {
+        let eq = sim.solve_static()?;
+        return Ok(if args.json {
+            serde_json::to_string_pretty(&eq.report()).expect("plain data")
+        } else {
+            let mut s = format!(
+                "static equilibrium in {} Newton iterations ({:.3} s)\n",
+                eq.stats.newton_iterations, eq.wall_time_s
+            );
+            for (n, p) in &eq.sensors {
+                s += &format!("{n}: x = {:.9e} m, y = {:.9e} m\n", p[0], p[1]);
+            }
+            s
+        });
+    }
+    let run = sim.run()?;
+    if let Some(path) = &args.csv {
+        std::fs::write(path, run.trajectory.to_csv()).map_err(|e| Error::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+    }
+    let report = run.report();
+    Ok(if args.json {
+        serde_json::to_string_pretty(&report).expect("plain data")
+    } else {
+        let mut s = format!(
+            "{} steps of {:.3e} s to t = {} s: {} Newton iterations ({:.2} per step), {:.3} s wall time\n",
+            report.steps,
+            report.step,
+            report.end_time,
+            report.newton_iterations,
+            report.iterations_per_step,
+            report.wall_time_s
+        );
+        for (n, v) in &report.sensors {
+            s += &format!("{n}: final {}, mean {}\n", v["final"], v["mean"]);
+        }
+        s
+    })
+}
+
+fn main() -> ExitCode {
+    let args = match parse_args(std::env::args().skip(1)) {
+        Ok(a) => a,
+        Err(msg) => {
+            eprintln!("flexmb: {msg}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    match execute(&args) {
+        Ok(out) => {
+            println!("{}", out.trim_end());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("flexmb: error: {e}\n  hint: {}", e.hint());
+            if args.json {
+                let j = serde_json::json!({"status": "error", "error": e.to_string(), "hint": e.hint()});
+                println!("{j}");
+            }
+            ExitCode::from(exit_code(&e))
+        }
+    }
+}

@@ -1,0 +1,269 @@
+//! Planar ANCF beam element (gradient-deficient Euler-Bernoulli cable, 8 DOF)
+//! with the linear stiffness model of Berzeri & Shabana (2000) as used by
+//! Kim et al. (2017).
+//!
+//! Element coordinates (dimensional, SI):
+//! `e = [x0, y0, x0', y0', x1, y1, x1', y1']`, positions in m and slopes
+//! (position gradients `dr/dx`) dimensionless. The position field is
+//! `r(x) = S(xi) e` with `xi = x / l` and the cubic Hermite functions
+//! [`shape`]. All matrices are closed forms of the integrals over `xi in [0, 1]`
+//! (see the tests for their Gauss-quadrature check).
+
+use nalgebra::{SMatrix, SVector};
+
+/// 8x8 element matrix.
+pub type Mat8 = SMatrix<f64, 8, 8>;
+/// 8-vector of element coordinates or forces.
+pub type Vec8 = SVector<f64, 8>;
+
+/// `m_ij = int_0^1 s_i s_j dxi` (hat coordinates).
+pub const MASS_4: [[f64; 4]; 4] = [
+    [13.0 / 35.0, 11.0 / 210.0, 9.0 / 70.0, -13.0 / 420.0],
+    [11.0 / 210.0, 1.0 / 105.0, 13.0 / 420.0, -1.0 / 140.0],
+    [9.0 / 70.0, 13.0 / 420.0, 13.0 / 35.0, -11.0 / 210.0],
+    [-13.0 / 420.0, -1.0 / 140.0, -11.0 / 210.0, 1.0 / 105.0],
+];
+
+/// `b_ij = int_0^1 s_i'' s_j'' dxi` (hat coordinates).
+pub const BENDING_4: [[f64; 4]; 4] = [
+    [12.0, 6.0, -12.0, 6.0],
+    [6.0, 4.0, -6.0, 2.0],
+    [-12.0, -6.0, 12.0, -6.0],
+    [6.0, 2.0, -6.0, 4.0],
+];
+
+/// `k_ij = int_0^1 s_i' s_j' dxi` (hat coordinates).
+pub const AXIAL_4: [[f64; 4]; 4] = [
+    [6.0 / 5.0, 1.0 / 10.0, -6.0 / 5.0, 1.0 / 10.0],
+    [1.0 / 10.0, 2.0 / 15.0, -1.0 / 10.0, -1.0 / 30.0],
+    [-6.0 / 5.0, -1.0 / 10.0, 6.0 / 5.0, -1.0 / 10.0],
+    [1.0 / 10.0, -1.0 / 30.0, -1.0 / 10.0, 2.0 / 15.0],
+];
+
+/// Cubic Hermite shape functions `[s1, s2, s3, s4]` at `xi` (hat form: the
+/// slope functions are not multiplied by `l`).
+pub fn shape(xi: f64) -> [f64; 4] {
+    let (x2, x3) = (xi * xi, xi * xi * xi);
+    [
+        1.0 - 3.0 * x2 + 2.0 * x3,
+        xi - 2.0 * x2 + x3,
+        3.0 * x2 - 2.0 * x3,
+        x3 - x2,
+    ]
+}
+
+/// First derivatives `d s_i / d xi`.
+pub fn shape_d1(xi: f64) -> [f64; 4] {
+    let x2 = xi * xi;
+    [
+        -6.0 * xi + 6.0 * x2,
+        1.0 - 4.0 * xi + 3.0 * x2,
+        6.0 * xi - 6.0 * x2,
+        3.0 * x2 - 2.0 * xi,
+    ]
+}
+
+/// Second derivatives `d^2 s_i / d xi^2`.
+pub fn shape_d2(xi: f64) -> [f64; 4] {
+    [
+        -6.0 + 12.0 * xi,
+        -4.0 + 6.0 * xi,
+        6.0 - 12.0 * xi,
+        6.0 * xi - 2.0,
+    ]
+}
+
+/// `kron(a, I2)` scaled by `c`, mapped to dimensional coordinates:
+/// `c * H kron(a, I2) H` with `H = diag(1, 1, l, l, 1, 1, l, l)`.
+fn expand(a: &[[f64; 4]; 4], c: f64, l: f64) -> Mat8 {
+    let h = [1.0, l, 1.0, l];
+    let mut out = Mat8::zeros();
+    for i in 0..4 {
+        for j in 0..4 {
+            let v = c * a[i][j] * h[i] * h[j];
+            out[(2 * i, 2 * j)] = v;
+            out[(2 * i + 1, 2 * j + 1)] = v;
+        }
+    }
+    out
+}
+
+/// One ANCF element of a uniform beam: geometry and section constants.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AncfElement {
+    /// Undeformed length `l` (m).
+    pub length: f64,
+    /// Mass per unit length `rho A` (kg/m).
+    pub rho_a: f64,
+    /// Axial rigidity `E A` (N).
+    pub ea: f64,
+    /// Bending rigidity `E I` (N m^2).
+    pub ei: f64,
+    /// `kron(k, I2)` in dimensional coordinates, `H kron(k, I2) H` (m^2 on
+    /// slope-slope entries): kept because the axial force uses it each call.
+    axial: Mat8,
+}
+
+/// Axial force of one element and the chord strain it was computed from.
+#[derive(Debug, Clone, Copy)]
+pub struct AxialState {
+    /// Chord strain `eps = (d - l) / l`.
+    pub strain: f64,
+    /// Chord vector `r(l) - r(0)` (m).
+    pub chord: [f64; 2],
+    /// Chord length `d` (m).
+    pub chord_length: f64,
+    /// `H kron(k, I2) H e` (m).
+    pub ke: Vec8,
+}
+
+impl AncfElement {
+    /// An element of length `l` (m), mass per length `rho A` (kg/m), axial
+    /// rigidity `EA` (N) and bending rigidity `EI` (N m^2).
+    pub fn new(length: f64, rho_a: f64, ea: f64, ei: f64) -> Self {
+        Self {
+            length,
+            rho_a,
+            ea,
+            ei,
+            axial: expand(&AXIAL_4, 1.0, length),
+        }
+    }
+
+    /// Consistent mass matrix `M = rho A l H kron(m, I2) H` (kg, kg m, kg m^2).
+    pub fn mass(&self) -> Mat8 {
+        expand(&MASS_4, self.rho_a * self.length, self.length)
+    }
+
+    /// Constant transverse stiffness `K_T = EI / l^3 H kron(b, I2) H`
+    /// (paper eq. 43).
+    pub fn bending_stiffness(&self) -> Mat8 {
+        let l = self.length;
+        expand(&BENDING_4, self.ei / (l * l * l), l)
+    }
+
+    /// Generalised gravity force `F = rho A l H int S_hat^T g dxi` for a
+    /// gravity vector `g` (m/s^2); paper eq. 44 for `g = [0, -g]`.
+    pub fn gravity(&self, g: [f64; 2]) -> Vec8 {
+        let (w, l) = (self.rho_a * self.length, self.length);
+        let c = [0.5, l / 12.0, 0.5, -l / 12.0];
+        Vec8::from_fn(|i, _| w * c[i / 2] * g[i % 2])
+    }
+
+    /// Chord strain and `K e` of state `e`.
+    pub fn axial_state(&self, e: &Vec8) -> AxialState {
+        let chord = [e[4] - e[0], e[5] - e[1]];
+        let d = chord[0].hypot(chord[1]);
+        AxialState {
+            strain: (d - self.length) / self.length,
+            chord,
+            chord_length: d,
+            ke: self.axial * e,
+        }
+    }
+
+    /// Longitudinal elastic force of the linear model (paper eq. 32-36):
+    /// `Q_L = (EA / l) eps H kron(k, I2) H e` (N, N m).
+    pub fn axial_force(&self, s: &AxialState) -> Vec8 {
+        s.ke * (self.ea / self.length * s.strain)
+    }
+
+    /// Consistent tangent of [`Self::axial_force`]:
+    /// `dQ_L/de = (EA/l) [eps K + (K e) (d eps/de)^T]` with
+    /// `d eps/d r(l) = -d eps/d r(0) = (r(l) - r(0)) / (d l)`.
+    pub fn axial_tangent(&self, s: &AxialState) -> Mat8 {
+        let c = self.ea / self.length;
+        let mut t = self.axial * (c * s.strain);
+        let g = 1.0 / (s.chord_length * self.length);
+        let de = [
+            -s.chord[0] * g,
+            -s.chord[1] * g,
+            s.chord[0] * g,
+            s.chord[1] * g,
+        ];
+        let cols = [0, 1, 4, 5];
+        for i in 0..8 {
+            let kei = c * s.ke[i];
+            for (k, &j) in cols.iter().enumerate() {
+                t[(i, j)] += kei * de[k];
+            }
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// 5-point Gauss-Legendre rule on [0, 1]: exact for degree <= 9, which
+    /// covers every product of two cubics.
+    fn gauss5(f: impl Fn(f64) -> f64) -> f64 {
+        let x = [
+            0.0,
+            0.538_469_310_105_683_1,
+            -0.538_469_310_105_683_1,
+            0.906_179_845_938_664,
+            -0.906_179_845_938_664,
+        ];
+        let w = [
+            0.568_888_888_888_888_9,
+            0.478_628_670_499_366_5,
+            0.478_628_670_499_366_5,
+            0.236_926_885_056_189_1,
+            0.236_926_885_056_189_1,
+        ];
+        (0..5).map(|k| 0.5 * w[k] * f(0.5 * (x[k] + 1.0))).sum()
+    }
+
+    #[test]
+    fn closed_forms_match_gauss_quadrature() {
+        type Fun = fn(f64) -> [f64; 4];
+        let cases: [(&[[f64; 4]; 4], Fun); 3] = [
+            (&MASS_4, shape),
+            (&AXIAL_4, shape_d1),
+            (&BENDING_4, shape_d2),
+        ];
+        for (closed, f) in cases {
+            for i in 0..4 {
+                for j in 0..4 {
+                    let q = gauss5(|xi| f(xi)[i] * f(xi)[j]);
+                    assert_relative_eq!(q, closed[i][j], epsilon = 1e-14);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn shape_derivatives_match_finite_differences() {
+        let h = 1e-6;
+        for xi in [0.0, 0.3, 0.77, 1.0] {
+            for i in 0..4 {
+                let d1 = (shape(xi + h)[i] - shape(xi - h)[i]) / (2.0 * h);
+                let d2 = (shape_d1(xi + h)[i] - shape_d1(xi - h)[i]) / (2.0 * h);
+                assert_relative_eq!(d1, shape_d1(xi)[i], epsilon = 1e-8);
+                assert_relative_eq!(d2, shape_d2(xi)[i], epsilon = 1e-8);
+            }
+        }
+    }
+
+    #[test]
+    fn straight_lines_are_stress_free_in_bending() {
+        // b annihilates every straight configuration (any rotation and stretch).
+        let el = AncfElement::new(0.3, 2.5, 6e7, 1.5e3);
+        let (c, s) = (0.6_f64, 0.8_f64);
+        let e = Vec8::from_column_slice(&[
+            0.1,
+            0.2,
+            1.1 * c,
+            1.1 * s,
+            0.1 + 0.33 * c,
+            0.2 + 0.33 * s,
+            1.1 * c,
+            1.1 * s,
+        ]);
+        let f = el.bending_stiffness() * e;
+        assert!(f.norm() < 1e-9 * el.ei, "{f}");
+    }
+}

@@ -1,0 +1,412 @@
+//! `Scene -> Model`: validation of every value, name and index resolution,
+//! the coordinate map, constant loads and constraint rows.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+use super::joint::{fix_pair, tie_pair};
+use super::{AncfElement, Beam, ConstraintRow, Model, RowKind, Sensor};
+use crate::error::{Error, Result};
+use crate::scene::{BodyDef, JointDef, LoadDef, NodeRef, ScalesDef, Scene, SectionDef, SolverDef};
+
+/// A constrained node position may be off its joint by at most this fraction
+/// of the model length before the scene is rejected.
+const INITIAL_VIOLATION_TOL: f64 = 1e-9;
+
+fn positive(location: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::invalid(
+            location,
+            format!("must be a finite number > 0, got {value}"),
+        ))
+    }
+}
+
+fn finite2(location: &str, v: [f64; 2]) -> Result<[f64; 2]> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(Error::invalid(
+            location,
+            format!("must be finite, got {v:?}"),
+        ))
+    }
+}
+
+/// `(A, I)` of a section (m^2, m^4).
+fn section(location: &str, s: &SectionDef) -> Result<(f64, f64)> {
+    match *s {
+        SectionDef {
+            circle: Some(d),
+            area: None,
+            second_moment: None,
+        } => {
+            let d = positive(&format!("{location}.circle"), d)?;
+            Ok((PI * d * d / 4.0, PI * d.powi(4) / 64.0))
+        }
+        SectionDef {
+            circle: None,
+            area: Some(a),
+            second_moment: Some(i),
+        } => Ok((
+            positive(&format!("{location}.area"), a)?,
+            positive(&format!("{location}.second_moment"), i)?,
+        )),
+        _ => Err(Error::invalid(
+            location,
+            r#"give either {"circle": diameter} or {"area": A, "second_moment": I}"#,
+        )),
+    }
+}
+
+fn beam(name: &str, def: &BodyDef, offset: usize) -> Result<Beam> {
+    let BodyDef::AncfBeam {
+        start,
+        end,
+        elements,
+        density,
+        youngs_modulus,
+        section: sec,
+    } = def;
+    let loc = format!("bodies.{name}");
+    let start = finite2(&format!("{loc}.start"), *start)?;
+    let end = finite2(&format!("{loc}.end"), *end)?;
+    let length = (end[0] - start[0]).hypot(end[1] - start[1]);
+    if !(length > 0.0) {
+        return Err(Error::invalid(
+            format!("{loc}.end"),
+            format!("beam length must be > 0, but start and end are both {start:?}"),
+        ));
+    }
+    if *elements == 0 {
+        return Err(Error::invalid(format!("{loc}.elements"), "must be >= 1"));
+    }
+    let rho = positive(&format!("{loc}.density"), *density)?;
+    let e = positive(&format!("{loc}.youngs_modulus"), *youngs_modulus)?;
+    let (a, i) = section(&format!("{loc}.section"), sec)?;
+    let l = length / *elements as f64;
+    Ok(Beam {
+        name: name.to_string(),
+        offset,
+        elements: *elements,
+        element: AncfElement::new(l, rho * a, e * a, e * i),
+        start,
+        direction: [(end[0] - start[0]) / length, (end[1] - start[1]) / length],
+    })
+}
+
+/// Resolves body names and node indices.
+struct Resolver<'a> {
+    beams: &'a [Beam],
+    index: BTreeMap<&'a str, usize>,
+}
+
+impl<'a> Resolver<'a> {
+    fn new(beams: &'a [Beam]) -> Self {
+        let index = beams
+            .iter()
+            .enumerate()
+            .map(|(k, b)| (b.name.as_str(), k))
+            .collect();
+        Self { beams, index }
+    }
+
+    fn body(&self, location: &str, name: &str) -> Result<&'a Beam> {
+        self.index
+            .get(name)
+            .map(|&k| &self.beams[k])
+            .ok_or_else(|| {
+                let known: Vec<&str> = self.index.keys().copied().collect();
+                Error::invalid(
+                    format!("{location}.body"),
+                    format!("unknown body '{name}' (bodies: {})", known.join(", ")),
+                )
+            })
+    }
+
+    /// `(beam index, node index)`.
+    fn node(&self, location: &str, body: &str, node: i64) -> Result<(usize, usize)> {
+        let b = self.body(location, body)?;
+        let n = b.elements as i64;
+        let k = match node {
+            -1 => n,
+            0.. if node <= n => node,
+            _ => {
+                return Err(Error::invalid(
+                    format!("{location}.node"),
+                    format!(
+                        "node {node} out of range for body '{body}': use 0..={n} or -1 for the last"
+                    ),
+                ));
+            }
+        };
+        Ok((self.index[body], k as usize))
+    }
+
+    fn node_ref(&self, location: &str, r: &NodeRef) -> Result<(usize, usize)> {
+        self.node(location, &r.body, r.node)
+    }
+
+    fn dof(&self, (b, node): (usize, usize)) -> usize {
+        self.beams[b].node_dof(node)
+    }
+}
+
+/// Union-find over node positions plus ground (index 0), used to reject a
+/// joint that constrains what the joints before it already fix.
+struct Connectivity {
+    parent: Vec<usize>,
+    slope_fixed: BTreeMap<(usize, usize), usize>,
+    key: BTreeMap<(usize, usize), usize>,
+}
+
+impl Connectivity {
+    fn new() -> Self {
+        Self {
+            parent: vec![0],
+            slope_fixed: BTreeMap::new(),
+            key: BTreeMap::new(),
+        }
+    }
+
+    fn id(&mut self, node: (usize, usize)) -> usize {
+        let next = self.parent.len();
+        let id = *self.key.entry(node).or_insert(next);
+        if id == next {
+            self.parent.push(id);
+        }
+        id
+    }
+
+    fn root(&mut self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            self.parent[i] = self.parent[self.parent[i]];
+            i = self.parent[i];
+        }
+        i
+    }
+
+    /// Joins `a` and `b`; false when they were already tied.
+    fn join(&mut self, a: usize, b: usize) -> bool {
+        let (ra, rb) = (self.root(a), self.root(b));
+        self.parent[ra] = rb;
+        ra != rb
+    }
+}
+
+fn over(location: &str, message: String) -> Error {
+    Error::OverConstrained {
+        location: location.to_string(),
+        message,
+    }
+}
+
+fn joints(scene: &Scene, res: &Resolver, q0: &[f64], scale: f64) -> Result<Vec<ConstraintRow>> {
+    let mut rows = Vec::new();
+    let mut conn = Connectivity::new();
+    for (j, def) in scene.joints.iter().enumerate() {
+        let loc = format!("joints[{j}]");
+        let new_rows: Vec<ConstraintRow> = match def {
+            JointDef::Clamp { body, node } => {
+                let n = res.node(&loc, body, *node)?;
+                let id = conn.id(n);
+                if !conn.join(id, 0) {
+                    return Err(over(
+                        &loc,
+                        format!("the position of '{body}' node {} is already fixed", n.1),
+                    ));
+                }
+                if let Some(prev) = conn.slope_fixed.insert(n, j) {
+                    return Err(over(
+                        &loc,
+                        format!(
+                            "the slope of '{body}' node {} is already clamped by joints[{prev}]",
+                            n.1
+                        ),
+                    ));
+                }
+                let d = res.dof(n);
+                let mut r = fix_pair(d, [q0[d], q0[d + 1]], RowKind::Length, j).to_vec();
+                r.extend(fix_pair(
+                    d + 2,
+                    [q0[d + 2], q0[d + 3]],
+                    RowKind::Dimensionless,
+                    j,
+                ));
+                r
+            }
+            JointDef::Revolute {
+                body,
+                node,
+                ground,
+                to,
+            } => {
+                let a = res.node(&loc, body, *node)?;
+                let ia = conn.id(a);
+                let (partner, pair) = match (ground, to) {
+                    (Some(p), None) => {
+                        let p = finite2(&format!("{loc}.ground"), *p)?;
+                        (0, fix_pair(res.dof(a), p, RowKind::Length, j))
+                    }
+                    (None, Some(other)) => {
+                        let b = res.node_ref(&format!("{loc}.to"), other)?;
+                        if b == a {
+                            return Err(Error::invalid(
+                                &loc,
+                                "a revolute joint needs two different nodes",
+                            ));
+                        }
+                        (conn.id(b), tie_pair(res.dof(a), res.dof(b), j))
+                    }
+                    _ => {
+                        return Err(Error::invalid(
+                            &loc,
+                            r#"a revolute joint needs exactly one of "ground": [x, y] and "to": {"body", "node"}"#,
+                        ));
+                    }
+                };
+                if !conn.join(ia, partner) {
+                    return Err(over(
+                        &loc,
+                        format!(
+                            "'{body}' node {} is already tied there by earlier joints",
+                            a.1
+                        ),
+                    ));
+                }
+                pair.to_vec()
+            }
+        };
+        for r in &new_rows {
+            let v = r.residual(q0);
+            if r.kind == RowKind::Length && v.abs() > INITIAL_VIOLATION_TOL * scale {
+                return Err(Error::invalid(
+                    &loc,
+                    format!(
+                        "the joint is violated by {v:.3e} m at the initial state: place the ground point at the node"
+                    ),
+                ));
+            }
+        }
+        rows.extend(new_rows);
+    }
+    Ok(rows)
+}
+
+fn external_force(scene: &Scene, res: &Resolver, n_q: usize) -> Result<Option<Vec<f64>>> {
+    let gravity = scene.gravity.map(|g| finite2("gravity", g)).transpose()?;
+    let gravity = gravity.filter(|g| g[0] != 0.0 || g[1] != 0.0);
+    if gravity.is_none() && scene.loads.is_empty() {
+        return Ok(None);
+    }
+    let mut f = vec![0.0; n_q];
+    if let Some(g) = gravity {
+        for b in res.beams {
+            let fe = b.element.gravity(g);
+            for k in 0..b.elements {
+                let d = b.node_dof(k);
+                for i in 0..8 {
+                    f[d + i] += fe[i];
+                }
+            }
+        }
+    }
+    for (k, load) in scene.loads.iter().enumerate() {
+        let LoadDef::Point { body, node, force } = load;
+        let loc = format!("loads[{k}]");
+        let force = finite2(&format!("{loc}.force"), *force)?;
+        let d = res.dof(res.node(&loc, body, *node)?);
+        f[d] += force[0];
+        f[d + 1] += force[1];
+    }
+    Ok(Some(f))
+}
+
+fn solver(s: &SolverDef) -> Result<SolverDef> {
+    positive("solver.end_time", s.end_time)?;
+    positive("solver.step", s.step)?;
+    positive("solver.newmark.beta", s.newmark.beta)?;
+    positive("solver.tolerance", s.tolerance)?;
+    positive("solver.strain_limit", s.strain_limit)?;
+    let (beta, gamma) = (s.newmark.beta, s.newmark.gamma);
+    if !(gamma >= 0.5 && 2.0 * beta >= gamma) {
+        return Err(Error::invalid(
+            "solver.newmark",
+            format!(
+                "beta = {beta}, gamma = {gamma} is not unconditionally stable: \
+                 need gamma >= 1/2 and beta >= gamma / 2 (e.g. beta = 0.3025, gamma = 0.6)"
+            ),
+        ));
+    }
+    if s.max_iterations == 0 {
+        return Err(Error::invalid("solver.max_iterations", "must be >= 1"));
+    }
+    if let ScalesDef::Custom { length, force } = s.scales {
+        positive("solver.scales.length", length)?;
+        positive("solver.scales.force", force)?;
+    }
+    Ok(s.clone())
+}
+
+impl Model {
+    /// Validates `scene` and builds the model.
+    pub fn from_scene(scene: &Scene) -> Result<Self> {
+        if scene.bodies.is_empty() {
+            return Err(Error::invalid("bodies", "the scene has no bodies"));
+        }
+        let mut beams = Vec::with_capacity(scene.bodies.len());
+        let mut offset = 0;
+        for (name, def) in &scene.bodies {
+            let b = beam(name, def, offset)?;
+            offset += b.ndof();
+            beams.push(b);
+        }
+        let mut q0 = vec![0.0; offset];
+        let mut length_factor = vec![1.0; offset];
+        for b in &beams {
+            let (l, u) = (b.element.length, b.direction);
+            for node in 0..=b.elements {
+                let d = b.node_dof(node);
+                let s = node as f64 * l;
+                q0[d..d + 4].copy_from_slice(&[
+                    b.start[0] + s * u[0],
+                    b.start[1] + s * u[1],
+                    u[0],
+                    u[1],
+                ]);
+                length_factor[d + 2] = l;
+                length_factor[d + 3] = l;
+            }
+        }
+        let res = Resolver::new(&beams);
+        let scale = beams.iter().map(Beam::length).fold(0.0, f64::max);
+        let rows = joints(scene, &res, &q0, scale)?;
+        let external_force = external_force(scene, &res, offset)?;
+        let sensors = scene
+            .sensors
+            .iter()
+            .map(|(name, r)| {
+                let n = res.node_ref(&format!("sensors.{name}"), r)?;
+                Ok(Sensor {
+                    name: name.clone(),
+                    dof: res.dof(n),
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let solver = solver(&scene.solver)?;
+        let gravity = scene.gravity.filter(|g| g[0] != 0.0 || g[1] != 0.0);
+        Ok(Model {
+            beams,
+            q0,
+            length_factor,
+            rows,
+            joints: scene.joints.len(),
+            external_force,
+            gravity,
+            sensors,
+            solver,
+        })
+    }
+}

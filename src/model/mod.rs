@@ -1,0 +1,103 @@
+//! The validated model: bodies with their coordinates, constraint rows,
+//! constant loads and sensors, all resolved to global coordinate indices and
+//! in SI units. Built once from a [`Scene`]; immutable afterwards.
+
+pub mod beam;
+mod build;
+pub mod joint;
+
+pub use beam::AncfElement;
+pub use joint::{ConstraintRow, RowKind};
+
+use crate::scene::SolverDef;
+
+/// A planar ANCF beam meshed into equal elements.
+///
+/// Node `i` owns the four global coordinates `offset + 4 i .. offset + 4 i + 4`
+/// = `[x, y, dx/ds, dy/ds]`; element `k` spans nodes `k` and `k + 1`, i.e. the
+/// eight consecutive coordinates starting at `offset + 4 k`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Beam {
+    /// Body name from the scene.
+    pub name: String,
+    /// First global coordinate.
+    pub offset: usize,
+    /// Number of elements `n`.
+    pub elements: usize,
+    /// The (common) element of this uniform mesh.
+    pub element: AncfElement,
+    /// First node's reference position (m).
+    pub start: [f64; 2],
+    /// Unit direction from the first to the last node.
+    pub direction: [f64; 2],
+}
+
+impl Beam {
+    /// Global index of node `node`'s x coordinate.
+    pub fn node_dof(&self, node: usize) -> usize {
+        self.offset + 4 * node
+    }
+
+    /// Total length (m).
+    pub fn length(&self) -> f64 {
+        self.element.length * self.elements as f64
+    }
+
+    /// Number of coordinates, `4 (n + 1)`.
+    pub fn ndof(&self) -> usize {
+        4 * (self.elements + 1)
+    }
+}
+
+/// A recorded point: the position of one beam node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensor {
+    /// Sensor name from the scene.
+    pub name: String,
+    /// Global index of the node's x coordinate (y follows).
+    pub dof: usize,
+}
+
+/// The whole validated model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Beams, in the scene's (alphabetical) body order.
+    pub beams: Vec<Beam>,
+    /// Initial coordinates (the straight reference configuration).
+    pub q0: Vec<f64>,
+    /// Per coordinate, the factor turning it into a length: 1 for positions,
+    /// the mean length of the node's elements for slopes (the paper's hat
+    /// coordinates).
+    pub length_factor: Vec<f64>,
+    /// Constraint equations of all joints, in joint order.
+    pub rows: Vec<ConstraintRow>,
+    /// Number of joints in the scene.
+    pub joints: usize,
+    /// Constant external generalised force (gravity and point loads), or
+    /// `None` when the scene has neither.
+    pub external_force: Option<Vec<f64>>,
+    /// Gravity vector (m/s^2), if any.
+    pub gravity: Option<[f64; 2]>,
+    /// Sensors.
+    pub sensors: Vec<Sensor>,
+    /// Validated solver settings.
+    pub solver: SolverDef,
+}
+
+impl Model {
+    /// Number of coordinates.
+    pub fn n_q(&self) -> usize {
+        self.q0.len()
+    }
+
+    /// A length characteristic of the model (m): the longest beam. Newton's
+    /// convergence test is relative to it, so it behaves alike at every scale.
+    pub fn characteristic_length(&self) -> f64 {
+        self.beams.iter().map(Beam::length).fold(0.0, f64::max)
+    }
+
+    /// The first beam (by name): the reference body of the paper's scales.
+    pub fn first_beam(&self) -> &Beam {
+        &self.beams[0]
+    }
+}

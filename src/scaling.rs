@@ -1,0 +1,143 @@
+//! The non-dimensional layer (formulation section 5; Kim et al. 2017 eq. 8-9).
+//!
+//! Scales of length `L`, force `F` and time `T = L sqrt(rho A / F)`.
+//! Unknowns `q = D q*`, `t = T t*`, with a diagonal `D`: positions `L`,
+//! ANCF slopes `L / l` (the hat coordinate divided by `L`). The equations
+//! of motion are premultiplied by `D / (L F)` and position constraints by
+//! `1 / L`, so that
+//!
+//! ```text
+//! M* = D M D / (L F T^2),  K* = D K D / (L F),  F* = D F / (L F),
+//! Phi* = C Phi,  lambda* = lambda / (c L F)   (c = 1/L for positions, 1 for slopes)
+//! ```
+//!
+//! This is an exact congruence transform: integrated with `h* = h / T` it
+//! yields the dimensional trajectory to round-off. Bodies and joints never
+//! see it: [`crate::system::System`] applies it around the physical model.
+
+use crate::error::{Error, Result};
+use crate::model::{Model, RowKind};
+use crate::scene::ScalesDef;
+
+/// The three scales (SI).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Scales {
+    /// Length scale `L` (m).
+    pub length: f64,
+    /// Force scale `F` (N).
+    pub force: f64,
+    /// Time scale `T` (s).
+    pub time: f64,
+}
+
+impl Scales {
+    /// The dimensional path: every scale 1.
+    pub fn identity() -> Self {
+        Self {
+            length: 1.0,
+            force: 1.0,
+            time: 1.0,
+        }
+    }
+
+    /// Custom length `L` (m) and force `F` (N) scales; `T = L sqrt(rho A / F)`
+    /// with the mass per length of the model's first beam.
+    pub fn custom(model: &Model, length: f64, force: f64) -> Self {
+        let rho_a = model.first_beam().element.rho_a;
+        Self {
+            length,
+            force,
+            time: length * (rho_a / force).sqrt(),
+        }
+    }
+
+    /// The paper's scales (recovered from its Table 2): `L` = length of the
+    /// first beam, `F` = weight of one of its elements `rho A |g| l_e`, so
+    /// `T = sqrt(n L / |g|)`.
+    pub fn paper(model: &Model) -> Result<Self> {
+        let g = model.gravity.ok_or_else(|| {
+            Error::invalid(
+                "solver.scales",
+                r#""paper" scales use the weight of an element, but the scene has no gravity: give {"length": L, "force": F}"#,
+            )
+        })?;
+        let b = model.first_beam();
+        let weight = b.element.rho_a * g[0].hypot(g[1]) * b.element.length;
+        Ok(Self::custom(model, b.length(), weight))
+    }
+
+    /// The scales a scene's `solver.scales` asks for.
+    pub fn from_def(model: &Model, def: ScalesDef) -> Result<Self> {
+        match def {
+            ScalesDef::None => Ok(Self::identity()),
+            ScalesDef::Paper => Self::paper(model),
+            ScalesDef::Custom { length, force } => Ok(Self::custom(model, length, force)),
+        }
+    }
+
+    /// True for the dimensional path.
+    pub fn is_identity(&self) -> bool {
+        *self == Self::identity()
+    }
+}
+
+/// The diagonal transforms of one model under given scales.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scaling {
+    /// The scales.
+    pub scales: Scales,
+    /// `D`: physical coordinate = `d[i]` x scaled coordinate.
+    pub d: Vec<f64>,
+    /// `C`: scaled constraint row = `c[r]` x physical row.
+    pub c: Vec<f64>,
+}
+
+impl Scaling {
+    /// `D` and `C` of `model` under `scales`; both are all ones on the
+    /// dimensional path.
+    pub fn new(model: &Model, scales: Scales) -> Self {
+        if scales.is_identity() {
+            return Self {
+                scales,
+                d: vec![1.0; model.n_q()],
+                c: vec![1.0; model.rows.len()],
+            };
+        }
+        let l = scales.length;
+        Self {
+            scales,
+            d: model.length_factor.iter().map(|w| l / w).collect(),
+            c: model
+                .rows
+                .iter()
+                .map(|r| match r.kind {
+                    RowKind::Length => 1.0 / l,
+                    RowKind::Dimensionless => 1.0,
+                })
+                .collect(),
+        }
+    }
+
+    /// Physical multiplier = `lambda_factor(r)` x scaled multiplier.
+    pub fn lambda_factor(&self, r: usize) -> f64 {
+        self.c[r] * self.scales.length * self.scales.force
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::samples;
+
+    /// The paper's Table 2: T_ND = 0.32, 1.01, 1.43, 1.75 s for n = 1, 10, 20, 30.
+    #[test]
+    fn paper_time_scale_matches_table_2() {
+        for (n, t) in [(1, 0.32), (10, 1.01), (20, 1.43), (30, 1.75)] {
+            let m = Model::from_scene(&samples::cantilever(n)).unwrap();
+            let s = Scales::paper(&m).unwrap();
+            // Table 2 rounds to 0.01 s.
+            assert!((s.time - t).abs() <= 0.005, "n = {n}: T = {}", s.time);
+            assert!((s.time - (n as f64 * 1.0 / 9.8).sqrt()).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,287 @@
+//! Scene files: serde types only, in SI units, exactly as the user writes
+//! them. Unknown keys are rejected. Validation (ranges, names, node indices)
+//! happens when a [`crate::Model`] is built from a scene.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// A whole scene: bodies, joints, loads, sensors and solver settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Gravity vector (m/s^2); none when omitted.
+    #[serde(default)]
+    pub gravity: Option<[f64; 2]>,
+    /// Bodies by name.
+    pub bodies: BTreeMap<String, BodyDef>,
+    /// Joints (constraints).
+    #[serde(default)]
+    pub joints: Vec<JointDef>,
+    /// Applied loads besides gravity.
+    #[serde(default)]
+    pub loads: Vec<LoadDef>,
+    /// Recorded points, by name.
+    #[serde(default)]
+    pub sensors: BTreeMap<String, SensorDef>,
+    /// Integrator and scaling settings.
+    #[serde(default)]
+    pub solver: SolverDef,
+}
+
+impl Scene {
+    /// Parses a scene from JSON text.
+    pub fn from_json(text: &str) -> Result<Self> {
+        serde_json::from_str(text).map_err(|e| Error::SceneParse {
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads and parses a scene file.
+    pub fn from_file(path: &str) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_json(&text)
+    }
+
+    /// The scene as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a scene always serialises")
+    }
+}
+
+/// A body definition, tagged by `"type"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BodyDef {
+    /// A planar ANCF beam meshed into equal elements between two points.
+    AncfBeam {
+        /// First node position (m).
+        start: [f64; 2],
+        /// Last node position (m).
+        end: [f64; 2],
+        /// Number of elements, >= 1.
+        elements: usize,
+        /// Density (kg/m^3), > 0.
+        density: f64,
+        /// Young's modulus (Pa), > 0.
+        youngs_modulus: f64,
+        /// Cross-section.
+        section: SectionDef,
+    },
+}
+
+/// A cross-section: `{"circle": d}` or `{"area": A, "second_moment": I}`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SectionDef {
+    /// Diameter of a solid circle (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub circle: Option<f64>,
+    /// Area (m^2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area: Option<f64>,
+    /// Second moment of area about the bending axis (m^4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub second_moment: Option<f64>,
+}
+
+/// A node of a named beam; `node` runs `0..=n`, `-1` is the last node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeRef {
+    /// Body name.
+    pub body: String,
+    /// Node index.
+    pub node: i64,
+}
+
+/// A joint definition, tagged by `"type"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum JointDef {
+    /// Node position and slope fixed at their initial values (4 equations).
+    Clamp {
+        /// Body name.
+        body: String,
+        /// Node index.
+        node: i64,
+    },
+    /// Node position pinned to a ground point or to another beam's node
+    /// (2 equations); exactly one of `ground` and `to`.
+    Revolute {
+        /// Body name.
+        body: String,
+        /// Node index.
+        node: i64,
+        /// Ground point (m).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        ground: Option<[f64; 2]>,
+        /// The other beam's node.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        to: Option<NodeRef>,
+    },
+}
+
+/// A load definition, tagged by `"type"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LoadDef {
+    /// A constant force (N) at a beam node.
+    Point {
+        /// Body name.
+        body: String,
+        /// Node index.
+        node: i64,
+        /// Force (N).
+        force: [f64; 2],
+    },
+}
+
+/// A sensor: the position of a beam node.
+pub type SensorDef = NodeRef;
+
+/// Which quantity the step is given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepPolicy {
+    /// `step` is the physical step `h` (s), whatever the scales.
+    #[default]
+    Physical,
+    /// `step` is the non-dimensional step `h*`; the physical step is `T h*`
+    /// (the paper's practice).
+    Scaled,
+}
+
+/// The scales of the non-dimensional layer: `"none"` (dimensional),
+/// `"paper"` (L = beam length, F = weight of one element) or
+/// `{"length": L, "force": F}` (m, N).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum ScalesDef {
+    /// Dimensional: the solver sees SI values.
+    #[default]
+    None,
+    /// The paper's scales, from the first beam (by name).
+    Paper,
+    /// Custom length (m) and force (N) scales, both > 0.
+    Custom {
+        /// Length scale (m).
+        length: f64,
+        /// Force scale (N).
+        force: f64,
+    },
+}
+
+const SCALES_FORMAT: &str = r#"expected "none", "paper" or {"length": L, "force": F}"#;
+
+impl<'de> Deserialize<'de> for ScalesDef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::Error as _;
+        match serde_json::Value::deserialize(d)? {
+            serde_json::Value::String(s) => match s.as_str() {
+                "none" => Ok(ScalesDef::None),
+                "paper" => Ok(ScalesDef::Paper),
+                other => Err(D::Error::custom(format!(
+                    "unknown scales \"{other}\": {SCALES_FORMAT}"
+                ))),
+            },
+            serde_json::Value::Object(map) => {
+                let get = |k: &str| {
+                    map.get(k)
+                        .and_then(serde_json::Value::as_f64)
+                        .ok_or_else(|| {
+                            D::Error::custom(format!(
+                                "scales: missing number \"{k}\": {SCALES_FORMAT}"
+                            ))
+                        })
+                };
+                if let Some(k) = map.keys().find(|k| *k != "length" && *k != "force") {
+                    return Err(D::Error::custom(format!(
+                        "scales: unknown key \"{k}\": {SCALES_FORMAT}"
+                    )));
+                }
+                Ok(ScalesDef::Custom {
+                    length: get("length")?,
+                    force: get("force")?,
+                })
+            }
+            _ => Err(D::Error::custom(SCALES_FORMAT)),
+        }
+    }
+}
+
+impl Serialize for ScalesDef {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            ScalesDef::None => s.serialize_str("none"),
+            ScalesDef::Paper => s.serialize_str("paper"),
+            ScalesDef::Custom { length, force } => {
+                serde_json::json!({"length": length, "force": force}).serialize(s)
+            }
+        }
+    }
+}
+
+/// Newmark parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NewmarkDef {
+    /// `beta` (default 0.3025).
+    pub beta: f64,
+    /// `gamma` (default 0.6).
+    pub gamma: f64,
+}
+
+impl Default for NewmarkDef {
+    /// `alpha = 0.1`: `gamma = 1/2 + alpha = 0.6`, `beta = (1 + alpha)^2 / 4 = 0.3025`,
+    /// unconditionally stable with mild high-frequency damping.
+    fn default() -> Self {
+        Self {
+            beta: 0.3025,
+            gamma: 0.6,
+        }
+    }
+}
+
+/// Solver settings; every field has a documented default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverDef {
+    /// End time (s), default 2.
+    pub end_time: f64,
+    /// Step: physical `h` (s) or `h*`, per `step_policy`; default 1e-3.
+    pub step: f64,
+    /// How `step` is read; default `physical`.
+    pub step_policy: StepPolicy,
+    /// Scales of the non-dimensional layer; default `none`.
+    pub scales: ScalesDef,
+    /// Newmark parameters; default beta = 0.3025, gamma = 0.6.
+    pub newmark: NewmarkDef,
+    /// Newton convergence tolerance on the weighted increment, relative to
+    /// the model's length; default 1e-10.
+    pub tolerance: f64,
+    /// Newton iteration budget per step; default 25.
+    pub max_iterations: usize,
+    /// Bound on every element's |chord strain| beyond which the run stops
+    /// as unphysical for the linear stiffness model; default 0.05.
+    pub strain_limit: f64,
+}
+
+impl Default for SolverDef {
+    fn default() -> Self {
+        Self {
+            end_time: 2.0,
+            step: 1e-3,
+            step_policy: StepPolicy::Physical,
+            scales: ScalesDef::None,
+            newmark: NewmarkDef::default(),
+            tolerance: 1e-10,
+            max_iterations: 25,
+            strain_limit: 0.05,
+        }
+    }
+}

@@ -1,0 +1,193 @@
+//! Runs: `Scene -> Model -> System (scaled) -> integrator -> Trajectory`.
+//!
+//! [`Simulation`] holds the assembled system and its Newton solver, so a
+//! user can build once and run, or inspect, from Rust; [`run`] and
+//! [`solve_static`] are the one-call forms the command line uses.
+
+use std::time::Instant;
+
+use crate::error::Result;
+use crate::integrator::{self, Newmark, Newton, Stats};
+use crate::model::Model;
+use crate::output::{Recorder, RunReport, StaticReport, Trajectory};
+use crate::scaling::Scales;
+use crate::scene::{Scene, StepPolicy};
+use crate::system::System;
+
+/// A finished dynamic run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// Sensor histories (SI).
+    pub trajectory: Trajectory,
+    /// Solver counters.
+    pub stats: Stats,
+    /// Wall time of model building, assembly and integration (s).
+    pub wall_time_s: f64,
+    /// Physical step used (s).
+    pub step: f64,
+    /// Scales of the run.
+    pub scales: Scales,
+    /// Largest |Phi| of a position constraint over all samples (m).
+    pub max_constraint_violation: f64,
+}
+
+impl Run {
+    /// The JSON summary of `flexmb run --json`.
+    pub fn report(&self) -> RunReport {
+        RunReport::new(
+            &self.stats,
+            self.wall_time_s,
+            self.step,
+            self.scales,
+            self.max_constraint_violation,
+            &self.trajectory,
+        )
+    }
+}
+
+/// A static equilibrium.
+#[derive(Debug, Clone)]
+pub struct Equilibrium {
+    /// Sensor positions (m), in sensor order.
+    pub sensors: Vec<(String, [f64; 2])>,
+    /// Physical coordinates of the equilibrium.
+    pub q: Vec<f64>,
+    /// Solver counters.
+    pub stats: Stats,
+    /// Wall time (s).
+    pub wall_time_s: f64,
+}
+
+impl Equilibrium {
+    /// The JSON summary of `flexmb static --json`.
+    pub fn report(&self) -> StaticReport {
+        StaticReport {
+            status: "ok",
+            newton_iterations: self.stats.newton_iterations,
+            wall_time_s: self.wall_time_s,
+            sensors: self
+                .sensors
+                .iter()
+                .map(|(n, p)| (n.clone(), serde_json::json!({ "position": p })))
+                .collect(),
+        }
+    }
+
+    /// Position of the sensor called `name`.
+    pub fn sensor(&self, name: &str) -> Option<[f64; 2]> {
+        self.sensors
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, p)| *p)
+    }
+}
+
+/// An assembled system with its solver, ready to run.
+pub struct Simulation {
+    system: System,
+    newton: Newton,
+}
+
+impl Simulation {
+    /// Validates the scene, builds the model, applies the scene's scales
+    /// and does the symbolic LU analysis.
+    pub fn new(scene: &Scene) -> Result<Self> {
+        Self::from_model(Model::from_scene(scene)?)
+    }
+
+    /// As [`Simulation::new`], from a built model.
+    pub fn from_model(model: Model) -> Result<Self> {
+        let scales = Scales::from_def(&model, model.solver.scales)?;
+        let (tol, iters) = (model.solver.tolerance, model.solver.max_iterations);
+        let system = System::new(model, scales);
+        let newton = Newton::new(&system, tol, iters)?;
+        Ok(Self { system, newton })
+    }
+
+    /// The assembled system.
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// Physical step (s) and step count for the scene's `end_time`, `step`
+    /// and `step_policy`.
+    pub fn step_plan(&self) -> (f64, usize) {
+        let s = &self.system.model().solver;
+        let h = match s.step_policy {
+            StepPolicy::Physical => s.step,
+            StepPolicy::Scaled => s.step * self.system.scaling().scales.time,
+        };
+        (h, (s.end_time / h - 1e-9).ceil().max(1.0) as usize)
+    }
+
+    /// Integrates the scene's dynamics from rest.
+    pub fn run(mut self) -> Result<Run> {
+        let start = Instant::now();
+        let (h, steps) = self.step_plan();
+        let model = self.system.model();
+        let method = Newmark {
+            beta: model.solver.newmark.beta,
+            gamma: model.solver.newmark.gamma,
+        };
+        let scales = self.system.scaling().scales;
+        let mut recorder = Recorder::new(model, self.system.scaling(), steps + 1);
+        let q0 = self.system.initial_coordinates();
+        let stats = integrator::integrate(
+            &mut self.system,
+            &mut self.newton,
+            method,
+            &q0,
+            h / scales.time,
+            steps,
+            |s| recorder.record(s.t, s.q),
+        )?;
+        let (trajectory, max_constraint_violation) = recorder.finish();
+        Ok(Run {
+            trajectory,
+            stats,
+            wall_time_s: start.elapsed().as_secs_f64(),
+            step: h,
+            scales,
+            max_constraint_violation,
+        })
+    }
+
+    /// Solves for the static equilibrium under the full loads.
+    pub fn solve_static(mut self) -> Result<Equilibrium> {
+        let start = Instant::now();
+        let q0 = self.system.initial_coordinates();
+        let (q, _lambda, stats) =
+            integrator::solve_static(&mut self.system, &mut self.newton, &q0)?;
+        let d = &self.system.scaling().d;
+        let q: Vec<f64> = q.iter().zip(d).map(|(x, d)| x * d).collect();
+        let sensors = self
+            .system
+            .model()
+            .sensors
+            .iter()
+            .map(|s| (s.name.clone(), [q[s.dof], q[s.dof + 1]]))
+            .collect();
+        Ok(Equilibrium {
+            sensors,
+            q,
+            stats,
+            wall_time_s: start.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// Builds and integrates `scene` (wall time includes the build).
+pub fn run(scene: &Scene) -> Result<Run> {
+    let start = Instant::now();
+    let mut r = Simulation::new(scene)?.run()?;
+    r.wall_time_s = start.elapsed().as_secs_f64();
+    Ok(r)
+}
+
+/// Builds `scene` and solves for its static equilibrium.
+pub fn solve_static(scene: &Scene) -> Result<Equilibrium> {
+    let start = Instant::now();
+    let mut e = Simulation::new(scene)?.solve_static()?;
+    e.wall_time_s = start.elapsed().as_secs_f64();
+    Ok(e)
+}

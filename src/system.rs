@@ -1,0 +1,325 @@
+//! The assembled system the integrator sees: the physical model behind the
+//! scaling layer, on a fixed sparse pattern.
+//!
+//! Physical residual and iteration matrix (SI):
+//!
+//! ```text
+//! r_q   = M a + K_T q + sum_e Q_L,e(q) - load F_ext + Phi_q^T lambda
+//! r_Phi = Phi(q)
+//! J     = [ c_mass M + c_stiff (K_T + sum_e dQ_L,e/dq),  Phi_q^T ;  Phi_q, 0 ]
+//! ```
+//!
+//! `M`, `K_T`, `Phi_q` and `F_ext` are constant and assembled once; only
+//! the axial force and its tangent are evaluated per element and call.
+//! In scaled form (see [`crate::scaling`]) the system works on
+//! `q* = D^-1 q`, `t* = t / T`, `lambda*`, and returns
+//! `r*_q = D r_q / (L F)`, `r*_Phi = C Phi`,
+//! `J* = diag(D/(LF), C) J diag(D, C L F)` with physical `c_mass = c*_mass / T^2`.
+
+use crate::error::Violation;
+use crate::integrator::Dae;
+use crate::linalg::Pattern;
+use crate::model::beam::Vec8;
+use crate::model::{Model, beam::Mat8};
+use crate::scaling::{Scales, Scaling};
+
+/// One element's place in the global system.
+struct ElementSlot {
+    beam: usize,
+    /// First of its 8 consecutive coordinates.
+    dof: usize,
+    /// Pattern slots of its 8x8 block, row-major.
+    slots: [usize; 64],
+}
+
+/// The DAE of a [`Model`] under a [`Scaling`].
+pub struct System {
+    model: Model,
+    scaling: Scaling,
+    pattern: Pattern,
+    /// Physical `M` on the pattern.
+    mass_vals: Vec<f64>,
+    /// Physical `K_T` on the pattern.
+    bending_vals: Vec<f64>,
+    /// The constant `Phi_q` and `Phi_q^T` blocks on the pattern.
+    constraint_vals: Vec<f64>,
+    /// `K_T` of each beam's (uniform) element.
+    bending: Vec<Mat8>,
+    elements: Vec<ElementSlot>,
+    /// Per pattern slot, the factor of the scaling congruence (empty when dimensional).
+    slot_scale: Vec<f64>,
+    weights: Vec<f64>,
+    /// Physical work buffers.
+    q: Vec<f64>,
+    a: Vec<f64>,
+    lambda: Vec<f64>,
+}
+
+impl System {
+    /// Builds the pattern, constant matrices and scaling factors.
+    pub fn new(model: Model, scales: Scales) -> Self {
+        let scaling = Scaling::new(&model, scales);
+        let (nq, nl) = (model.n_q(), model.rows.len());
+        let mut elements = Vec::new();
+        let mut entries = Vec::new();
+        for (bi, b) in model.beams.iter().enumerate() {
+            for k in 0..b.elements {
+                let dof = b.node_dof(k);
+                for i in 0..8 {
+                    for j in 0..8 {
+                        entries.push((dof + i, dof + j));
+                    }
+                }
+                elements.push((bi, dof));
+            }
+        }
+        for (r, row) in model.rows.iter().enumerate() {
+            for &(d, _) in &row.terms {
+                entries.push((nq + r, d));
+                entries.push((d, nq + r));
+            }
+        }
+        let pattern = Pattern::new(nq + nl, entries);
+        let elements: Vec<ElementSlot> = elements
+            .into_iter()
+            .map(|(beam, dof)| {
+                let idx: Vec<usize> = (dof..dof + 8).collect();
+                let slots = pattern
+                    .block_slots(&idx, &idx)
+                    .try_into()
+                    .expect("8x8 block");
+                ElementSlot { beam, dof, slots }
+            })
+            .collect();
+        let bending: Vec<Mat8> = model
+            .beams
+            .iter()
+            .map(|b| b.element.bending_stiffness())
+            .collect();
+        let mut mass_vals = vec![0.0; pattern.nnz()];
+        let mut bending_vals = vec![0.0; pattern.nnz()];
+        let mut constraint_vals = vec![0.0; pattern.nnz()];
+        for e in &elements {
+            let m = model.beams[e.beam].element.mass();
+            for (k, &s) in e.slots.iter().enumerate() {
+                mass_vals[s] += m[(k / 8, k % 8)];
+                bending_vals[s] += bending[e.beam][(k / 8, k % 8)];
+            }
+        }
+        for (r, row) in model.rows.iter().enumerate() {
+            for &(d, c) in &row.terms {
+                constraint_vals[pattern.slot(nq + r, d).expect("in pattern")] += c;
+                constraint_vals[pattern.slot(d, nq + r).expect("in pattern")] += c;
+            }
+        }
+        let slot_scale = if scales.is_identity() {
+            Vec::new()
+        } else {
+            let (left, right) = Self::congruence(&scaling);
+            pattern
+                .entries()
+                .map(|(i, j, _)| left[i] * right[j])
+                .collect()
+        };
+        let lc = model.characteristic_length();
+        let weights = (0..nq)
+            .map(|i| model.length_factor[i] * scaling.d[i] / lc)
+            .collect();
+        Self {
+            pattern,
+            mass_vals,
+            bending_vals,
+            constraint_vals,
+            bending,
+            elements,
+            slot_scale,
+            weights,
+            q: vec![0.0; nq],
+            a: vec![0.0; nq],
+            lambda: vec![0.0; nl],
+            model,
+            scaling,
+        }
+    }
+
+    /// Left and right diagonal factors `diag(D/(LF), C)`, `diag(D, C L F)`.
+    fn congruence(s: &Scaling) -> (Vec<f64>, Vec<f64>) {
+        let lf = s.scales.length * s.scales.force;
+        let left =
+            s.d.iter()
+                .map(|d| d / lf)
+                .chain(s.c.iter().copied())
+                .collect();
+        let right =
+            s.d.iter()
+                .copied()
+                .chain(s.c.iter().map(|c| c * lf))
+                .collect();
+        (left, right)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The scaling in use.
+    pub fn scaling(&self) -> &Scaling {
+        &self.scaling
+    }
+
+    /// Initial coordinates in the system's (scaled) units.
+    pub fn initial_coordinates(&self) -> Vec<f64> {
+        self.model
+            .q0
+            .iter()
+            .zip(&self.scaling.d)
+            .map(|(q, d)| q / d)
+            .collect()
+    }
+
+    /// Loads scaled coordinates into the physical buffer.
+    fn unscale_coordinates(&mut self, q: &[f64]) {
+        for ((p, x), d) in self.q.iter_mut().zip(q).zip(&self.scaling.d) {
+            *p = x * d;
+        }
+    }
+
+    /// Loads scaled accelerations and multipliers into the physical buffers.
+    fn unscale_rates(&mut self, a: &[f64], lambda: &[f64]) {
+        let t2 = self.scaling.scales.time.powi(2);
+        for ((p, x), d) in self.a.iter_mut().zip(a).zip(&self.scaling.d) {
+            *p = x * d / t2;
+        }
+        for (r, l) in lambda.iter().enumerate() {
+            self.lambda[r] = l * self.scaling.lambda_factor(r);
+        }
+    }
+
+    fn element_coordinates(q: &[f64], dof: usize) -> Vec8 {
+        Vec8::from_column_slice(&q[dof..dof + 8])
+    }
+}
+
+impl Dae for System {
+    fn n_q(&self) -> usize {
+        self.model.n_q()
+    }
+
+    fn n_lambda(&self) -> usize {
+        self.model.rows.len()
+    }
+
+    fn pattern(&self) -> &Pattern {
+        &self.pattern
+    }
+
+    fn increment_weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    fn residual(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        a: &[f64],
+        lambda: &[f64],
+        load: f64,
+        r: &mut [f64],
+    ) {
+        self.unscale_coordinates(q);
+        self.unscale_rates(a, lambda);
+        let nq = self.n_q();
+        r.fill(0.0);
+        self.pattern.mul_add(&self.mass_vals, &self.a, r);
+        for e in &self.elements {
+            let el = &self.model.beams[e.beam].element;
+            let x = Self::element_coordinates(&self.q, e.dof);
+            let f = self.bending[e.beam] * x + el.axial_force(&el.axial_state(&x));
+            for i in 0..8 {
+                r[e.dof + i] += f[i];
+            }
+        }
+        if let Some(f) = &self.model.external_force {
+            for (ri, fi) in r.iter_mut().zip(f) {
+                *ri -= load * fi;
+            }
+        }
+        for (k, row) in self.model.rows.iter().enumerate() {
+            for &(d, c) in &row.terms {
+                r[d] += c * self.lambda[k];
+            }
+            r[nq + k] = row.residual(&self.q);
+        }
+        if !self.slot_scale.is_empty() {
+            let lf = self.scaling.scales.length * self.scaling.scales.force;
+            for (i, d) in self.scaling.d.iter().enumerate() {
+                r[i] *= d / lf;
+            }
+            for (k, c) in self.scaling.c.iter().enumerate() {
+                r[nq + k] *= c;
+            }
+        }
+    }
+
+    fn iteration_matrix(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        _lambda: &[f64],
+        c_mass: f64,
+        c_stiff: f64,
+        vals: &mut [f64],
+    ) {
+        // Linear joints: Phi_qq = 0, so lambda adds no tangent term.
+        self.unscale_coordinates(q);
+        let c_mass = c_mass / self.scaling.scales.time.powi(2);
+        for (k, v) in vals.iter_mut().enumerate() {
+            *v = c_mass * self.mass_vals[k]
+                + c_stiff * self.bending_vals[k]
+                + self.constraint_vals[k];
+        }
+        if c_stiff != 0.0 {
+            for e in &self.elements {
+                let el = &self.model.beams[e.beam].element;
+                let x = Self::element_coordinates(&self.q, e.dof);
+                let t = el.axial_tangent(&el.axial_state(&x));
+                for (k, &s) in e.slots.iter().enumerate() {
+                    vals[s] += c_stiff * t[(k / 8, k % 8)];
+                }
+            }
+        }
+        for (v, s) in vals.iter_mut().zip(&self.slot_scale) {
+            *v *= s;
+        }
+    }
+
+    fn check_state(&self, q: &[f64]) -> Result<(), Violation> {
+        if let Some(i) = q.iter().position(|x| !x.is_finite()) {
+            return Err(Violation::NonFinite {
+                what: format!("coordinate {i}"),
+            });
+        }
+        let limit = self.model.solver.strain_limit;
+        for (bi, b) in self.model.beams.iter().enumerate() {
+            for k in 0..b.elements {
+                let dof = b.node_dof(k);
+                let x = Vec8::from_fn(|i, _| q[dof + i] * self.scaling.d[dof + i]);
+                let strain = b.element.axial_state(&x).strain;
+                if !(strain.abs() <= limit) {
+                    return Err(Violation::Strain {
+                        body: self.model.beams[bi].name.clone(),
+                        element: k,
+                        strain,
+                        limit,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn physical_time(&self, t: f64) -> f64 {
+        t * self.scaling.scales.time
+    }
+}

@@ -1,0 +1,101 @@
+//! The assembled iteration matrix against central finite differences of the
+//! assembled residual, in both the dimensional and the scaled system: this
+//! checks the global scatter, the constraint blocks and the scaling layer's
+//! congruence together.
+
+use flexmb::integrator::Dae;
+use flexmb::scene::{ScalesDef, Scene};
+use flexmb::system::System;
+use flexmb::{Model, Scales, samples};
+
+/// Dense copy of the iteration matrix `[c_m M + K_t, Phi_q^T; Phi_q, 0]`.
+fn dense_matrix(sys: &mut System, q: &[f64], lambda: &[f64], c_mass: f64) -> Vec<Vec<f64>> {
+    let n = sys.pattern().n();
+    let mut vals = vec![0.0; sys.pattern().nnz()];
+    sys.iteration_matrix(0.0, q, lambda, c_mass, 1.0, &mut vals);
+    let mut m = vec![vec![0.0; n]; n];
+    for (i, j, k) in sys.pattern().entries() {
+        m[i][j] = vals[k];
+    }
+    m
+}
+
+/// Residual as a function of `x = [q; lambda]` with `a = c_m (q - q_ref)`.
+fn residual(sys: &mut System, x: &[f64], q_ref: &[f64], c_mass: f64) -> Vec<f64> {
+    let nq = sys.n_q();
+    let a: Vec<f64> = x[..nq]
+        .iter()
+        .zip(q_ref)
+        .map(|(q, r)| c_mass * (q - r))
+        .collect();
+    let mut r = vec![0.0; x.len()];
+    sys.residual(0.0, &x[..nq], &a, &x[nq..], 1.0, &mut r);
+    r
+}
+
+/// `c_mass` weights the mass block against the stiffness: chosen per case so
+/// that both are visible at the row-wise tolerance.
+fn check(scene: &Scene, scales_def: ScalesDef, c_mass: f64) {
+    let model = Model::from_scene(scene).unwrap();
+    let scales = match scales_def {
+        ScalesDef::None => Scales::identity(),
+        _ => Scales::from_def(&model, scales_def).unwrap(),
+    };
+    let mut sys = System::new(model, scales);
+    let (nq, n) = (sys.n_q(), sys.pattern().n());
+    let q0 = sys.initial_coordinates();
+    // A deformed state (a few per cent of the scaled coordinates' size) and
+    // non-zero multipliers.
+    let mut x: Vec<f64> = q0.clone();
+    for (i, xi) in x.iter_mut().enumerate() {
+        *xi += 0.03 * xi.abs().max(1e-3) * ((i as f64 * 1.7).sin());
+    }
+    x.extend((0..n - nq).map(|k| 0.5 + k as f64));
+    let analytic = dense_matrix(&mut sys, &x[..nq], &x[nq..], c_mass);
+    // Row-wise scale: FD round-off is ~1e-16 of the row's largest term
+    // divided by the step, truncation ~h^2; 1e-6 of the row's largest entry
+    // is far above both and far below any wrong entry that matters.
+    let row_scale: Vec<f64> = analytic
+        .iter()
+        .map(|r| r.iter().fold(0.0_f64, |a, v| a.max(v.abs())))
+        .collect();
+    for j in 0..n {
+        // Step relative to the coordinate's size; multipliers enter linearly.
+        let h = 1e-6 * x[j].abs().max(1e-3);
+        let (mut p, mut m) = (x.clone(), x.clone());
+        p[j] += h;
+        m[j] -= h;
+        let rp = residual(&mut sys, &p, &q0, c_mass);
+        let rm = residual(&mut sys, &m, &q0, c_mass);
+        for i in 0..n {
+            let fd = (rp[i] - rm[i]) / (2.0 * h);
+            assert!(
+                (fd - analytic[i][j]).abs() <= 1e-6 * row_scale[i],
+                "{scales_def:?}: entry ({i}, {j}): analytic {} vs FD {fd}",
+                analytic[i][j]
+            );
+        }
+    }
+}
+
+#[test]
+fn cantilever_tangent_matches_finite_differences() {
+    for s in [
+        ScalesDef::None,
+        ScalesDef::Paper,
+        ScalesDef::Custom {
+            length: 0.3,
+            force: 7.0,
+        },
+    ] {
+        // 1/(beta h^2) at h = 1e-3 s, the cantilever's usual step.
+        check(&samples::cantilever(3), s, 3.3e6);
+    }
+}
+
+#[test]
+fn pendulum_tangent_matches_finite_differences() {
+    for s in [ScalesDef::None, ScalesDef::Paper] {
+        check(&samples::pendulum(4), s, 1e5);
+    }
+}
