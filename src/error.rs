@@ -59,6 +59,13 @@ pub enum Error {
         /// What that usually means for this kind of run.
         reason: String,
     },
+    /// Statics found no equilibrium, even with load stepping.
+    NoEquilibrium {
+        /// Largest load factor (0..1) at which equilibrium was found.
+        load_factor: f64,
+        /// The failure at the next load level.
+        reason: String,
+    },
     /// A coordinate or multiplier became NaN or infinite.
     NonFinite {
         /// Where.
@@ -109,6 +116,10 @@ impl Error {
             Error::Singular { .. } => {
                 "check that every body is held (a free mechanism has no static equilibrium)"
             }
+            Error::NoEquilibrium { .. } => {
+                "check that every body is held by a joint: a mechanism such as a pendulum has no \
+                 stable static equilibrium to find from its initial state; run it dynamically instead"
+            }
             Error::NonFinite { .. } => "reduce the step or check the parameters for extreme values",
             Error::StrainLimit { .. } => {
                 "refine the mesh (more elements), reduce the step, or stiffen the beam: \
@@ -139,6 +150,10 @@ impl fmt::Display for Error {
             Error::Singular { at, reason } => {
                 write!(f, "singular iteration matrix at {at}: {reason}")
             }
+            Error::NoEquilibrium { load_factor, reason } => write!(
+                f,
+                "no static equilibrium found beyond load factor {load_factor} of 1: {reason}"
+            ),
             Error::NonFinite { at, what } => write!(f, "non-finite {what} at {at}"),
             Error::StrainLimit {
                 at,

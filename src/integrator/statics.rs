@@ -35,7 +35,12 @@ pub fn solve_static<D: Dae>(
                 inc *= 2.0;
             }
             Err(Failure::Singular) => return Err(Failure::Singular.at(at, SINGULAR_STATIC)),
-            Err(f) if inc <= MIN_LOAD_STEP => return Err(f.at(at, SINGULAR_STATIC)),
+            Err(f) if inc <= MIN_LOAD_STEP => {
+                return Err(Error::NoEquilibrium {
+                    load_factor: load,
+                    reason: f.at(at, SINGULAR_STATIC).to_string(),
+                });
+            }
             Err(_) => inc *= 0.5,
         }
     }

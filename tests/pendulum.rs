@@ -1,0 +1,66 @@
+//! The paper's flexible pendulum (section 3.2): joint drift, convergence of
+//! the tip position under mesh and step refinement, and the clear failure
+//! of the one-element model.
+
+use flexmb::{Error, samples, simulation};
+
+fn tip_at(n: usize, h: f64, t: f64) -> [f64; 2] {
+    let mut s = samples::pendulum(n);
+    s.solver.step = h;
+    s.solver.end_time = t;
+    let run = simulation::run(&s).unwrap();
+    *run.trajectory.sensor("tip").unwrap().last().unwrap()
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[test]
+fn joint_does_not_drift() {
+    for n in [10, 30] {
+        let run = simulation::run(&samples::pendulum(n)).unwrap();
+        assert!(run.max_constraint_violation < 1e-9, "n = {n}: {:e} m", run.max_constraint_violation);
+        // The pendulum really swings: the tip passes below the pivot.
+        let tip = run.trajectory.sensor("tip").unwrap();
+        assert!(tip.iter().any(|p| p[1] < -0.9));
+    }
+}
+
+#[test]
+fn tip_converges_under_mesh_refinement() {
+    let p: Vec<[f64; 2]> = [5, 10, 20, 40].iter().map(|&n| tip_at(n, 1e-3, 1.0)).collect();
+    let d: Vec<f64> = p.windows(2).map(|w| distance(w[0], w[1])).collect();
+    // Successive differences shrink: the mesh sequence converges.
+    assert!(d[1] < 0.7 * d[0] && d[2] < 0.7 * d[1], "differences {d:?}");
+    assert!(d[2] < 2e-3, "differences {d:?}");
+}
+
+#[test]
+fn tip_converges_under_step_refinement() {
+    let p: Vec<[f64; 2]> = [4e-3, 2e-3, 1e-3, 5e-4].iter().map(|&h| tip_at(10, h, 1.0)).collect();
+    let d: Vec<f64> = p.windows(2).map(|w| distance(w[0], w[1])).collect();
+    // gamma = 0.6 makes Newmark first order: halving h halves the error,
+    // so successive differences fall by ~2.
+    for w in d.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!(ratio > 1.6 && ratio < 2.6, "differences {d:?}");
+    }
+}
+
+#[test]
+fn one_element_soft_pendulum_fails_clearly() {
+    // The paper reports that the one-element linear model diverges. Here it
+    // stretches beyond the model's strain bound and the run stops.
+    let err = simulation::run(&samples::pendulum(1)).unwrap_err();
+    match &err {
+        Error::StrainLimit { at, body, element, strain, limit } => {
+            assert_eq!((body.as_str(), *element), ("beam", 0));
+            assert!(at.time > 0.0 && at.time < 2.0 && at.step > 0);
+            assert!(strain.abs() > *limit);
+        }
+        other => panic!("expected a strain-limit error, got {other:?}"),
+    }
+    let msg = err.to_string();
+    assert!(msg.contains("t = ") && msg.contains("step") && msg.contains("'beam'"), "{msg}");
+}

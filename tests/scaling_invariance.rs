@@ -1,0 +1,71 @@
+//! The non-dimensional path is an exact congruence transform of the
+//! dimensional one: integrated at `h* = h / T` it must reproduce the
+//! dimensional trajectory to round-off (formulation section 5).
+
+use flexmb::scene::{ScalesDef, Scene, StepPolicy};
+use flexmb::{samples, simulation};
+
+fn tip_history(scene: &Scene) -> (Vec<[f64; 2]>, usize) {
+    let run = simulation::run(scene).unwrap();
+    (run.trajectory.sensor("tip").unwrap().to_vec(), run.stats.newton_iterations)
+}
+
+fn max_difference(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]))
+        .fold(0.0, f64::max)
+}
+
+fn check_paths_agree(dimensional: Scene) {
+    let (reference, iterations) = tip_history(&dimensional);
+    let h = dimensional.solver.step;
+    let model = flexmb::Model::from_scene(&dimensional).unwrap();
+    let t_nd = flexmb::Scales::paper(&model).unwrap().time;
+    let variants = [
+        // Paper scales, physical step: h* = h / T internally.
+        (ScalesDef::Paper, StepPolicy::Physical, h),
+        // Paper scales, h* given explicitly as h / T.
+        (ScalesDef::Paper, StepPolicy::Scaled, h / t_nd),
+        // Arbitrary custom scales.
+        (ScalesDef::Custom { length: 0.37, force: 123.0 }, StepPolicy::Physical, h),
+    ];
+    for (scales, policy, step) in variants {
+        let mut s = dimensional.clone();
+        s.solver.scales = scales;
+        s.solver.step_policy = policy;
+        s.solver.step = step;
+        let (tip, its) = tip_history(&s);
+        let diff = max_difference(&reference, &tip);
+        // Round-off of O(1e-16) relative per operation, accumulated over
+        // 2000 steps, stays many orders below 1e-9 m.
+        assert!(diff < 1e-9, "{scales:?} {policy:?}: max tip difference {diff:e} m");
+        // The convergence test is unit-free, so both paths iterate alike.
+        assert!(its.abs_diff(iterations) <= 2, "{scales:?}: {its} vs {iterations} iterations");
+    }
+}
+
+#[test]
+fn cantilever_paths_agree_to_round_off() {
+    check_paths_agree(samples::cantilever(10));
+}
+
+#[test]
+fn pendulum_paths_agree_to_round_off() {
+    check_paths_agree(samples::pendulum(10));
+}
+
+#[test]
+fn scaled_policy_takes_t_nd_times_the_step() {
+    // The paper's practice: the same number h* in both paths means a
+    // physical step T_ND times larger, hence T_ND times fewer steps.
+    let mut s = samples::cantilever(30);
+    s.solver.scales = ScalesDef::Paper;
+    s.solver.step_policy = StepPolicy::Scaled;
+    let sim = flexmb::Simulation::new(&s).unwrap();
+    let (h, steps) = sim.step_plan();
+    let t_nd = (30.0 * samples::LENGTH / samples::GRAVITY).sqrt();
+    assert!((h - 1e-3 * t_nd).abs() < 1e-15);
+    assert_eq!(steps, (2.0 / h).ceil() as usize);
+}
