@@ -150,7 +150,10 @@ impl fmt::Display for Error {
             Error::Singular { at, reason } => {
                 write!(f, "singular iteration matrix at {at}: {reason}")
             }
-            Error::NoEquilibrium { load_factor, reason } => write!(
+            Error::NoEquilibrium {
+                load_factor,
+                reason,
+            } => write!(
                 f,
                 "no static equilibrium found beyond load factor {load_factor} of 1: {reason}"
             ),

@@ -39,6 +39,23 @@ impl Trajectory {
             .map(|k| self.positions[k].as_slice())
     }
 
+    /// Position of sensor `name` at time `t` (s), linearly interpolated
+    /// between samples; `None` for an unknown sensor or `t` outside the run.
+    pub fn position_at(&self, name: &str, t: f64) -> Option<[f64; 2]> {
+        let p = self.sensor(name)?;
+        let (first, last) = (*self.times.first()?, *self.times.last()?);
+        if !(first..=last).contains(&t) {
+            return None;
+        }
+        if self.times.len() == 1 {
+            return Some(p[0]);
+        }
+        let k = self.times.partition_point(|&x| x < t).max(1);
+        let (t0, t1) = (self.times[k - 1], self.times[k]);
+        let w = (t - t0) / (t1 - t0);
+        Some([0, 1].map(|c| p[k - 1][c] + w * (p[k][c] - p[k - 1][c])))
+    }
+
     /// CSV text: a header `t,<sensor>.x,<sensor>.y,...` and one row per sample.
     pub fn to_csv(&self) -> String {
         let mut out = String::from("t");

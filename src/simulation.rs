@@ -191,3 +191,14 @@ pub fn solve_static(scene: &Scene) -> Result<Equilibrium> {
     e.wall_time_s = start.elapsed().as_secs_f64();
     Ok(e)
 }
+
+/// Runs `scene` `repeats` times (at least once) and returns the run whose
+/// wall time is the median: a steadier figure on a shared machine.
+pub fn median_run(scene: &Scene, repeats: usize) -> Result<Run> {
+    let mut runs = (0..repeats.max(1))
+        .map(|_| run(scene))
+        .collect::<Result<Vec<_>>>()?;
+    runs.sort_by(|a, b| a.wall_time_s.total_cmp(&b.wall_time_s));
+    let mid = runs.len() / 2;
+    Ok(runs.swap_remove(mid))
+}

@@ -16,7 +16,10 @@ fn static_tip_matches_exact_deflection_for_1_to_30_elements() {
         // consistent loads; what remains is the model's geometric
         // nonlinearity, O((w/L)^2) = O(4e-6).
         let rel = ((tip - exact) / exact).abs();
-        assert!(rel < 1e-5, "n = {n}: tip {tip:e} vs exact {exact:e} (rel {rel:e})");
+        assert!(
+            rel < 1e-5,
+            "n = {n}: tip {tip:e} vs exact {exact:e} (rel {rel:e})"
+        );
     }
 }
 
@@ -33,9 +36,15 @@ fn static_tip_load_matches_small_deflection_formula() {
             node: -1,
             force: [0.0, p],
         });
-        let tip = simulation::solve_static(&scene).unwrap().sensor("tip").unwrap()[1];
+        let tip = simulation::solve_static(&scene)
+            .unwrap()
+            .sensor("tip")
+            .unwrap()[1];
         // w/L = 1.7e-3: the geometric nonlinearity is ~(w/L)^2 relative.
-        assert!(((tip - exact) / exact).abs() < 1e-5, "n = {n}: {tip:e} vs {exact:e}");
+        assert!(
+            ((tip - exact) / exact).abs() < 1e-5,
+            "n = {n}: {tip:e} vs {exact:e}"
+        );
     }
 }
 
@@ -52,7 +61,10 @@ fn free_vibration_has_the_first_bending_frequency() {
     // small step: the tip oscillates about its static deflection with the
     // first mode's period (13.7 Hz); higher modes carry ~3% of the amplitude.
     let mut scene = samples::cantilever(10);
-    scene.solver.newmark = NewmarkDef { beta: 0.25, gamma: 0.5 };
+    scene.solver.newmark = NewmarkDef {
+        beta: 0.25,
+        gamma: 0.5,
+    };
     scene.solver.step = 1e-4;
     scene.solver.end_time = 0.5;
     let run = simulation::run(&scene).unwrap();
@@ -74,7 +86,10 @@ fn free_vibration_has_the_first_bending_frequency() {
     // Mesh error of 10 cubic elements on mode 1 is ~1e-6; trapezoidal
     // period error (omega h)^2 / 12 ~ 6e-6; the higher-mode content shifts
     // individual crossings (measured: 6e-5 relative over 6 periods).
-    assert!(((omega - exact) / exact).abs() < 5e-4, "omega {omega} vs {exact}");
+    assert!(
+        ((omega - exact) / exact).abs() < 5e-4,
+        "omega {omega} vs {exact}"
+    );
 }
 
 #[test]
@@ -88,7 +103,10 @@ fn two_second_mean_deflection_is_within_its_derived_bound_of_the_static_value() 
         let run = simulation::run(&samples::cantilever(n)).unwrap();
         let tip = run.trajectory.sensor("tip").unwrap();
         let mean = tip.iter().map(|p| p[1]).sum::<f64>() / tip.len() as f64;
-        assert!((mean - ys).abs() < bound, "n = {n}: mean {mean:e} vs static {ys:e}, bound {bound:e}");
+        assert!(
+            (mean - ys).abs() < bound,
+            "n = {n}: mean {mean:e} vs static {ys:e}, bound {bound:e}"
+        );
         // At rest at t = 0 and always below the undeformed line after it.
         assert_eq!(tip[0], [LENGTH, 0.0]);
         assert!(tip[1..].iter().all(|p| p[1] < 0.0));

@@ -20,7 +20,11 @@ fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
 fn joint_does_not_drift() {
     for n in [10, 30] {
         let run = simulation::run(&samples::pendulum(n)).unwrap();
-        assert!(run.max_constraint_violation < 1e-9, "n = {n}: {:e} m", run.max_constraint_violation);
+        assert!(
+            run.max_constraint_violation < 1e-9,
+            "n = {n}: {:e} m",
+            run.max_constraint_violation
+        );
         // The pendulum really swings: the tip passes below the pivot.
         let tip = run.trajectory.sensor("tip").unwrap();
         assert!(tip.iter().any(|p| p[1] < -0.9));
@@ -29,7 +33,10 @@ fn joint_does_not_drift() {
 
 #[test]
 fn tip_converges_under_mesh_refinement() {
-    let p: Vec<[f64; 2]> = [5, 10, 20, 40].iter().map(|&n| tip_at(n, 1e-3, 1.0)).collect();
+    let p: Vec<[f64; 2]> = [5, 10, 20, 40]
+        .iter()
+        .map(|&n| tip_at(n, 1e-3, 1.0))
+        .collect();
     let d: Vec<f64> = p.windows(2).map(|w| distance(w[0], w[1])).collect();
     // Successive differences shrink: the mesh sequence converges.
     assert!(d[1] < 0.7 * d[0] && d[2] < 0.7 * d[1], "differences {d:?}");
@@ -38,7 +45,10 @@ fn tip_converges_under_mesh_refinement() {
 
 #[test]
 fn tip_converges_under_step_refinement() {
-    let p: Vec<[f64; 2]> = [4e-3, 2e-3, 1e-3, 5e-4].iter().map(|&h| tip_at(10, h, 1.0)).collect();
+    let p: Vec<[f64; 2]> = [4e-3, 2e-3, 1e-3, 5e-4]
+        .iter()
+        .map(|&h| tip_at(10, h, 1.0))
+        .collect();
     let d: Vec<f64> = p.windows(2).map(|w| distance(w[0], w[1])).collect();
     // gamma = 0.6 makes Newmark first order: halving h halves the error,
     // so successive differences fall by ~2.
@@ -54,7 +64,13 @@ fn one_element_soft_pendulum_fails_clearly() {
     // stretches beyond the model's strain bound and the run stops.
     let err = simulation::run(&samples::pendulum(1)).unwrap_err();
     match &err {
-        Error::StrainLimit { at, body, element, strain, limit } => {
+        Error::StrainLimit {
+            at,
+            body,
+            element,
+            strain,
+            limit,
+        } => {
             assert_eq!((body.as_str(), *element), ("beam", 0));
             assert!(at.time > 0.0 && at.time < 2.0 && at.step > 0);
             assert!(strain.abs() > *limit);
@@ -62,5 +78,8 @@ fn one_element_soft_pendulum_fails_clearly() {
         other => panic!("expected a strain-limit error, got {other:?}"),
     }
     let msg = err.to_string();
-    assert!(msg.contains("t = ") && msg.contains("step") && msg.contains("'beam'"), "{msg}");
+    assert!(
+        msg.contains("t = ") && msg.contains("step") && msg.contains("'beam'"),
+        "{msg}"
+    );
 }

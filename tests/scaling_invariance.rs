@@ -7,7 +7,10 @@ use flexmb::{samples, simulation};
 
 fn tip_history(scene: &Scene) -> (Vec<[f64; 2]>, usize) {
     let run = simulation::run(scene).unwrap();
-    (run.trajectory.sensor("tip").unwrap().to_vec(), run.stats.newton_iterations)
+    (
+        run.trajectory.sensor("tip").unwrap().to_vec(),
+        run.stats.newton_iterations,
+    )
 }
 
 fn max_difference(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
@@ -29,7 +32,14 @@ fn check_paths_agree(dimensional: Scene) {
         // Paper scales, h* given explicitly as h / T.
         (ScalesDef::Paper, StepPolicy::Scaled, h / t_nd),
         // Arbitrary custom scales.
-        (ScalesDef::Custom { length: 0.37, force: 123.0 }, StepPolicy::Physical, h),
+        (
+            ScalesDef::Custom {
+                length: 0.37,
+                force: 123.0,
+            },
+            StepPolicy::Physical,
+            h,
+        ),
     ];
     for (scales, policy, step) in variants {
         let mut s = dimensional.clone();
@@ -40,9 +50,15 @@ fn check_paths_agree(dimensional: Scene) {
         let diff = max_difference(&reference, &tip);
         // Round-off of O(1e-16) relative per operation, accumulated over
         // 2000 steps, stays many orders below 1e-9 m.
-        assert!(diff < 1e-9, "{scales:?} {policy:?}: max tip difference {diff:e} m");
+        assert!(
+            diff < 1e-9,
+            "{scales:?} {policy:?}: max tip difference {diff:e} m"
+        );
         // The convergence test is unit-free, so both paths iterate alike.
-        assert!(its.abs_diff(iterations) <= 2, "{scales:?}: {its} vs {iterations} iterations");
+        assert!(
+            its.abs_diff(iterations) <= 2,
+            "{scales:?}: {its} vs {iterations} iterations"
+        );
     }
 }
 
