@@ -306,7 +306,7 @@ impl Dae for System {
                 let dof = b.node_dof(k);
                 let x = Vec8::from_fn(|i, _| q[dof + i] * self.scaling.d[dof + i]);
                 let strain = b.element.axial_state(&x).strain;
-                if !(strain.abs() <= limit) {
+                if strain.is_nan() || strain.abs() > limit {
                     return Err(Violation::Strain {
                         body: self.model.beams[bi].name.clone(),
                         element: k,

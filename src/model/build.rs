@@ -74,7 +74,7 @@ fn beam(name: &str, def: &BodyDef, offset: usize) -> Result<Beam> {
     let start = finite2(&format!("{loc}.start"), *start)?;
     let end = finite2(&format!("{loc}.end"), *end)?;
     let length = (end[0] - start[0]).hypot(end[1] - start[1]);
-    if !(length > 0.0) {
+    if length.is_nan() || length <= 0.0 {
         return Err(Error::invalid(
             format!("{loc}.end"),
             format!("beam length must be > 0, but start and end are both {start:?}"),
