@@ -18,12 +18,10 @@
 //! Run: `cargo run --release --example cantilever`
 
 use flexmb::samples::{self, DENSITY, E_CANTILEVER, LENGTH};
-use flexmb::scene::{ScalesDef, StepPolicy};
+use flexmb::scene::StepPolicy;
 use flexmb::simulation::{self, median_run};
 use flexmb::{Model, Scales};
 
-/// Table 2: T_ND (s) for n = 1, 10, 20, 30.
-const TABLE_2: [f64; 4] = [0.32, 1.01, 1.43, 1.75];
 /// Table 4: mean tip deflection over 0-2 s (mm), DIM and non-DIM.
 const TABLE_4: [[f64; 4]; 2] = [
     [-2.040, -2.038, -2.038, -2.038],
@@ -31,7 +29,6 @@ const TABLE_4: [[f64; 4]; 2] = [
 ];
 /// Table 5: run time (s) in MATLAB R2013a on an i7-4930K, DIM and non-DIM.
 const TABLE_5: [[f64; 4]; 2] = [[1.83, 3.96, 7.33, 11.11], [5.72, 3.94, 5.20, 6.48]];
-const ELEMENTS: [usize; 4] = [1, 10, 20, 30];
 const REPEATS: usize = 3;
 
 fn main() -> flexmb::Result<()> {
@@ -65,13 +62,13 @@ fn main() -> flexmb::Result<()> {
         "wall [s]",
         "Tab.5"
     );
-    for (k, &n) in ELEMENTS.iter().enumerate() {
+    for (k, &(n, table_2)) in samples::TABLE_2.iter().enumerate() {
         let base = samples::cantilever(n);
         let t_nd = Scales::paper(&Model::from_scene(&base)?)?.time;
         assert!(
-            (t_nd - TABLE_2[k]).abs() <= 0.005,
+            (t_nd - table_2).abs() <= 0.005,
             "T_ND {t_nd} vs Table 2 {}",
-            TABLE_2[k]
+            table_2
         );
         let static_tip = simulation::solve_static(&base)?
             .sensor("tip")
@@ -79,11 +76,7 @@ fn main() -> flexmb::Result<()> {
         let static_err = ((static_tip - exact) / exact).abs();
         assert!(static_err < 1e-5, "static error {static_err:e}");
         let mut dim_mean = f64::NAN;
-        for (path, scales, policy) in [
-            ("DIM", ScalesDef::None, StepPolicy::Physical),
-            ("ND", ScalesDef::Paper, StepPolicy::Physical),
-            ("ND", ScalesDef::Paper, StepPolicy::Scaled),
-        ] {
+        for (path, scales, policy) in samples::PATHS {
             let mut scene = base.clone();
             scene.solver.scales = scales;
             scene.solver.step_policy = policy;
@@ -111,7 +104,7 @@ fn main() -> flexmb::Result<()> {
             };
             println!(
                 "{n:>3} {t_nd:>6.3} {:>6.2} | {path:<4} {policy_name:<8} {:>9.3e} {:>5} {:>6.2} | {:>9.5} {paper:>7.3} {:>9.2e} | {:>9.5} {static_err:>9.1e} | {:>8.4} {:>7.2}",
-                TABLE_2[k],
+                table_2,
                 run.step,
                 run.stats.steps,
                 run.stats.newton_iterations as f64 / run.stats.steps as f64,

@@ -13,15 +13,12 @@
 //!
 //! Run: `cargo run --release --example pendulum`
 
-use flexmb::scene::{NewmarkDef, ScalesDef, Scene, StepPolicy};
+use flexmb::scene::{NewmarkDef, Scene, StepPolicy};
 use flexmb::simulation::{self, median_run};
 use flexmb::{Error, Model, Scales, samples};
 
-/// Table 2: T_ND (s) for n = 1, 10, 20, 30.
-const TABLE_2: [f64; 4] = [0.32, 1.01, 1.43, 1.75];
 /// Table 6: run time (s), DIM and non-DIM, n = 10, 20, 30 (n = 1 diverged).
 const TABLE_6: [[f64; 3]; 2] = [[4.26, 7.77, 11.55], [4.17, 5.76, 7.46]];
-const ELEMENTS: [usize; 4] = [1, 10, 20, 30];
 const REPEATS: usize = 3;
 
 /// The reference integrator: trapezoidal Newmark (beta = 1/4, gamma = 1/2),
@@ -78,20 +75,16 @@ fn main() -> flexmb::Result<()> {
         "wall [s]",
         "Tab.6"
     );
-    for (k, &n) in ELEMENTS.iter().enumerate() {
+    for (k, &(n, table_2)) in samples::TABLE_2.iter().enumerate() {
         let base = samples::pendulum(n);
         let t_nd = Scales::paper(&Model::from_scene(&base)?)?.time;
         assert!(
-            (t_nd - TABLE_2[k]).abs() <= 0.005,
+            (t_nd - table_2).abs() <= 0.005,
             "T_ND {t_nd} vs Table 2 {}",
-            TABLE_2[k]
+            table_2
         );
         let mut dim = None;
-        for (path, scales, policy) in [
-            ("DIM", ScalesDef::None, StepPolicy::Physical),
-            ("ND", ScalesDef::Paper, StepPolicy::Physical),
-            ("ND", ScalesDef::Paper, StepPolicy::Scaled),
-        ] {
+        for (path, scales, policy) in samples::PATHS {
             let mut scene = base.clone();
             scene.solver.scales = scales;
             scene.solver.step_policy = policy;
@@ -105,7 +98,7 @@ fn main() -> flexmb::Result<()> {
                 Err(e @ Error::StrainLimit { .. }) if n == 1 => {
                     println!(
                         "{n:>3} {t_nd:>6.3} {:>5.2} | {path:<4} {policy_name:<8} fails as expected: {e}",
-                        TABLE_2[k]
+                        table_2
                     );
                     continue;
                 }
@@ -137,7 +130,7 @@ fn main() -> flexmb::Result<()> {
             let table = usize::from(path == "ND");
             println!(
                 "{n:>3} {t_nd:>6.3} {:>5.2} | {path:<4} {policy_name:<8} {:>9.3e} {:>5} {:>5.2} | {:>9.5},{:>9.5} {:>8.1e} | {:>9.5},{:>9.5} {:>8.1e} | {:>8.1e} | {:>8.4} {:>6.2}",
-                TABLE_2[k],
+                table_2,
                 run.step,
                 run.stats.steps,
                 run.stats.newton_iterations as f64 / run.stats.steps as f64,

@@ -6,7 +6,9 @@
 
 use std::collections::BTreeMap;
 
-use crate::scene::{BodyDef, JointDef, NodeRef, Scene, SectionDef, SolverDef};
+use crate::scene::{
+    BodyDef, JointDef, NodeRef, ScalesDef, Scene, SectionDef, SolverDef, StepPolicy,
+};
 
 /// Density (kg/m^3), paper Table 3.
 pub const DENSITY: f64 = 8030.0;
@@ -20,6 +22,19 @@ pub const GRAVITY: f64 = 9.8;
 pub const E_CANTILEVER: f64 = 193e9;
 /// Young's modulus of the flexible pendulum (Pa), paper section 3.2.
 pub const E_PENDULUM: f64 = 193e5;
+
+/// The paper's Table 2: `(n, T_ND in s)`, rounded to 0.01 s.
+pub const TABLE_2: [(usize, f64); 4] = [(1, 0.32), (10, 1.01), (20, 1.43), (30, 1.75)];
+
+/// The paper's three ways to run a case: `(label, scales, step policy)` for
+/// the dimensional path, the non-dimensional path at the same physical
+/// step, and the non-dimensional path at the same number `h*` (the paper's
+/// practice, a physical step `T_ND` times larger).
+pub const PATHS: [(&str, ScalesDef, StepPolicy); 3] = [
+    ("DIM", ScalesDef::None, StepPolicy::Physical),
+    ("ND", ScalesDef::Paper, StepPolicy::Physical),
+    ("ND", ScalesDef::Paper, StepPolicy::Scaled),
+];
 
 /// Area and second moment of the paper's section (m^2, m^4).
 pub fn section_constants() -> (f64, f64) {

@@ -132,7 +132,7 @@ mod tests {
     /// The paper's Table 2: T_ND = 0.32, 1.01, 1.43, 1.75 s for n = 1, 10, 20, 30.
     #[test]
     fn paper_time_scale_matches_table_2() {
-        for (n, t) in [(1, 0.32), (10, 1.01), (20, 1.43), (30, 1.75)] {
+        for (n, t) in samples::TABLE_2 {
             let m = Model::from_scene(&samples::cantilever(n)).unwrap();
             let s = Scales::paper(&m).unwrap();
             // Table 2 rounds to 0.01 s.

@@ -226,9 +226,9 @@ impl Serialize for ScalesDef {
     }
 }
 
-/// Newmark parameters.
+/// Newmark parameters; an omitted field takes its default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct NewmarkDef {
     /// `beta` (default 0.3025).
     pub beta: f64,
@@ -253,7 +253,8 @@ impl Default for NewmarkDef {
 pub struct SolverDef {
     /// End time (s), default 2.
     pub end_time: f64,
-    /// Step: physical `h` (s) or `h*`, per `step_policy`; default 1e-3.
+    /// Step: physical `h` (s) or `h*`, per `step_policy`; default 1e-3. The
+    /// run takes whole steps, the last one reaching or passing `end_time`.
     pub step: f64,
     /// How `step` is read; default `physical`.
     pub step_policy: StepPolicy,

@@ -6,13 +6,26 @@
 
 use std::time::Instant;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::integrator::{self, Newmark, Newton, Stats};
 use crate::model::Model;
 use crate::output::{Recorder, RunReport, StaticReport, Trajectory};
 use crate::scaling::Scales;
-use crate::scene::{Scene, StepPolicy};
+use crate::scene::{Scene, SolverDef, StepPolicy};
 use crate::system::System;
+
+/// Upper bound on the steps of one run (the recorder stores every step).
+pub const MAX_STEPS: usize = 10_000_000;
+
+/// Physical step (s) and the number of whole steps reaching `end_time`.
+fn step_plan(s: &SolverDef, scales: Scales) -> (f64, usize) {
+    let h = match s.step_policy {
+        StepPolicy::Physical => s.step,
+        StepPolicy::Scaled => s.step * scales.time,
+    };
+    // Saturating float-to-int conversion: absurd ratios become usize::MAX.
+    (h, (s.end_time / h - 1e-9).ceil().max(1.0) as usize)
+}
 
 /// A finished dynamic run.
 #[derive(Debug, Clone)]
@@ -98,6 +111,15 @@ impl Simulation {
     /// As [`Simulation::new`], from a built model.
     pub fn from_model(model: Model) -> Result<Self> {
         let scales = Scales::from_def(&model, model.solver.scales)?;
+        let steps = step_plan(&model.solver, scales).1;
+        if steps > MAX_STEPS {
+            return Err(Error::invalid(
+                "solver.step",
+                format!(
+                    "end_time / step asks for {steps:.3e} steps, more than {MAX_STEPS:.0e}: take a larger step"
+                ),
+            ));
+        }
         let (tol, iters) = (model.solver.tolerance, model.solver.max_iterations);
         let system = System::new(model, scales);
         let newton = Newton::new(&system, tol, iters)?;
@@ -112,12 +134,7 @@ impl Simulation {
     /// Physical step (s) and step count for the scene's `end_time`, `step`
     /// and `step_policy`.
     pub fn step_plan(&self) -> (f64, usize) {
-        let s = &self.system.model().solver;
-        let h = match s.step_policy {
-            StepPolicy::Physical => s.step,
-            StepPolicy::Scaled => s.step * self.system.scaling().scales.time,
-        };
-        (h, (s.end_time / h - 1e-9).ceil().max(1.0) as usize)
+        step_plan(&self.system.model().solver, self.system.scaling().scales)
     }
 
     /// Integrates the scene's dynamics from rest.

@@ -272,22 +272,25 @@ fn internal_force_matches_independent_implementation() {
     }
 }
 
+/// Asserts `|a_ij - b_ij| <= tol * max |b|` entry by entry.
+fn assert_close(a: &Mat8, b: &Mat8, tol: f64, label: &str) {
+    let scale = max_abs(b);
+    for i in 0..8 {
+        for j in 0..8 {
+            let (x, y) = (a[(i, j)], b[(i, j)]);
+            assert!(
+                (x - y).abs() <= tol * scale,
+                "{label}: ({i}, {j}): {x} vs {y}"
+            );
+        }
+    }
+}
+
 #[test]
 fn internal_tangent_matches_independent_implementation() {
     let el = element();
     let t = internal_tangent(&el, &state());
-    let reference = mat8(&INTERNAL_TANGENT);
-    let scale = max_abs(&reference);
-    for i in 0..8 {
-        for j in 0..8 {
-            assert!(
-                (t[(i, j)] - reference[(i, j)]).abs() <= 1e-11 * scale,
-                "({i}, {j}): {} vs {}",
-                t[(i, j)],
-                reference[(i, j)]
-            );
-        }
-    }
+    assert_close(&t, &mat8(&INTERNAL_TANGENT), 1e-11, "tangent");
 }
 
 /// Central differences of `f` at `e`, column j = d f / d e_j.
@@ -323,17 +326,7 @@ fn internal_tangent_matches_central_differences_at_several_states() {
         // h = 1e-7 m on coordinates of size ~0.1-1: truncation ~h^2 |Q'''|,
         // round-off ~1e-16 |Q| / h; both below 1e-6 of the tangent's size.
         let fd = central_difference(|x| internal_force(&el, x), &e, 1e-7);
-        let scale = max_abs(&analytic);
-        for i in 0..8 {
-            for j in 0..8 {
-                assert!(
-                    (analytic[(i, j)] - fd[(i, j)]).abs() <= 1e-6 * scale,
-                    "state {e}: ({i}, {j}) analytic {} vs FD {}",
-                    analytic[(i, j)],
-                    fd[(i, j)]
-                );
-            }
-        }
+        assert_close(&fd, &analytic, 1e-6, &format!("state {e}"));
     }
 }
 

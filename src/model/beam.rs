@@ -226,10 +226,10 @@ mod tests {
             (&BENDING_4, shape_d2),
         ];
         for (closed, f) in cases {
-            for i in 0..4 {
-                for j in 0..4 {
+            for (i, row) in closed.iter().enumerate() {
+                for (j, &c) in row.iter().enumerate() {
                     let q = gauss5(|xi| f(xi)[i] * f(xi)[j]);
-                    assert_relative_eq!(q, closed[i][j], epsilon = 1e-14);
+                    assert_relative_eq!(q, c, epsilon = 1e-14);
                 }
             }
         }

@@ -13,6 +13,10 @@ use crate::scene::{BodyDef, JointDef, LoadDef, NodeRef, ScalesDef, Scene, Sectio
 /// of the model length before the scene is rejected.
 const INITIAL_VIOLATION_TOL: f64 = 1e-9;
 
+/// Upper bound on the elements of one beam: 4e5 coordinates, about 0.5 GB
+/// of matrix storage; far beyond what a planar beam needs to converge.
+pub const MAX_ELEMENTS: usize = 100_000;
+
 fn positive(location: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
@@ -80,8 +84,11 @@ fn beam(name: &str, def: &BodyDef, offset: usize) -> Result<Beam> {
             format!("beam length must be > 0, but start and end are both {start:?}"),
         ));
     }
-    if *elements == 0 {
-        return Err(Error::invalid(format!("{loc}.elements"), "must be >= 1"));
+    if *elements == 0 || *elements > MAX_ELEMENTS {
+        return Err(Error::invalid(
+            format!("{loc}.elements"),
+            format!("must be in 1..={MAX_ELEMENTS}, got {elements}"),
+        ));
     }
     let rho = positive(&format!("{loc}.density"), *density)?;
     let e = positive(&format!("{loc}.youngs_modulus"), *youngs_modulus)?;
@@ -155,10 +162,11 @@ impl<'a> Resolver<'a> {
 }
 
 /// Union-find over node positions plus ground (index 0), used to reject a
-/// joint that constrains what the joints before it already fix.
+/// joint that constrains what the joints before it already fix. (A clamp
+/// grounds the position too, so a second clamp or a revolute on a clamped
+/// node is caught by the position alone.)
 struct Connectivity {
     parent: Vec<usize>,
-    slope_fixed: BTreeMap<(usize, usize), usize>,
     key: BTreeMap<(usize, usize), usize>,
 }
 
@@ -166,7 +174,6 @@ impl Connectivity {
     fn new() -> Self {
         Self {
             parent: vec![0],
-            slope_fixed: BTreeMap::new(),
             key: BTreeMap::new(),
         }
     }
@@ -218,15 +225,6 @@ fn joints(scene: &Scene, res: &Resolver, q0: &[f64], scale: f64) -> Result<Vec<C
                         format!("the position of '{body}' node {} is already fixed", n.1),
                     ));
                 }
-                if let Some(prev) = conn.slope_fixed.insert(n, j) {
-                    return Err(over(
-                        &loc,
-                        format!(
-                            "the slope of '{body}' node {} is already clamped by joints[{prev}]",
-                            n.1
-                        ),
-                    ));
-                }
                 let d = res.dof(n);
                 let mut r = fix_pair(d, [q0[d], q0[d + 1]], RowKind::Length, j).to_vec();
                 r.extend(fix_pair(
@@ -254,7 +252,7 @@ fn joints(scene: &Scene, res: &Resolver, q0: &[f64], scale: f64) -> Result<Vec<C
                         let b = res.node_ref(&format!("{loc}.to"), other)?;
                         if b == a {
                             return Err(Error::invalid(
-                                &loc,
+                                format!("{loc}.to"),
                                 "a revolute joint needs two different nodes",
                             ));
                         }
@@ -283,7 +281,7 @@ fn joints(scene: &Scene, res: &Resolver, q0: &[f64], scale: f64) -> Result<Vec<C
             let v = r.residual(q0);
             if r.kind == RowKind::Length && v.abs() > INITIAL_VIOLATION_TOL * scale {
                 return Err(Error::invalid(
-                    &loc,
+                    format!("{loc}.ground"),
                     format!(
                         "the joint is violated by {v:.3e} m at the initial state: place the ground point at the node"
                     ),

@@ -1,0 +1,417 @@
+//! The `flexmb` command line: outputs, exit codes and messages.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::{Value, json};
+
+const BIN: &str = env!("CARGO_BIN_EXE_flexmb");
+const CANTILEVER: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/examples/scenes/cantilever.json"
+);
+const PENDULUM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes/pendulum.json");
+const TIP_LOAD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes/tip_load.json");
+
+// ---------------------------------------------------------------- helpers
+
+/// A fresh temporary folder for one test, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(test: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("flexmb-cli-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("create the temp dir");
+        Self(dir)
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+
+    /// Writes `text` to `name` in the folder; returns its path.
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let p = self.path(name);
+        std::fs::write(&p, text).expect("write a temp file");
+        p
+    }
+
+    /// Writes the scene `v` to `name`; returns its path.
+    fn scene(&self, name: &str, v: &Value) -> PathBuf {
+        self.write(name, &serde_json::to_string_pretty(v).unwrap())
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn read_scene(path: &str) -> Value {
+    let text = std::fs::read_to_string(path).expect("a shipped scene");
+    serde_json::from_str(&text).expect("a shipped scene is JSON")
+}
+
+/// The shipped cantilever with `end_time` 0.2 s.
+fn short_cantilever() -> Value {
+    let mut v = read_scene(CANTILEVER);
+    v["solver"]["end_time"] = json!(0.2);
+    v
+}
+
+fn flexmb<I, S>(args: I) -> Output
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    Command::new(BIN).args(args).output().expect("run flexmb")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).expect("UTF-8 stdout")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).expect("UTF-8 stderr")
+}
+
+/// Asserts success and parses stdout as one JSON object.
+#[track_caller]
+fn ok_json(o: &Output) -> Value {
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(o));
+    let v: Value = serde_json::from_str(&stdout(o)).expect("stdout is one JSON value");
+    assert!(v.is_object(), "{v}");
+    assert_eq!(v["status"], "ok", "{v}");
+    v
+}
+
+/// Asserts exit code `code` and a stderr naming every one of `needles`,
+/// without a panic; returns stderr.
+#[track_caller]
+fn fails(o: &Output, code: i32, needles: &[&str]) -> String {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(code), "stderr: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.starts_with("flexmb: "), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "expected {n:?} in stderr: {err}");
+    }
+    err
+}
+
+/// A 2-array of finite numbers.
+#[track_caller]
+fn pair(v: &Value) -> [f64; 2] {
+    let a = v.as_array().unwrap_or_else(|| panic!("not an array: {v}"));
+    assert_eq!(a.len(), 2, "{v}");
+    let p = [0, 1].map(|k| a[k].as_f64().unwrap_or_else(|| panic!("not a number: {v}")));
+    assert!(p.iter().all(|x| x.is_finite()), "{v}");
+    p
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("a UTF-8 temp path")
+}
+
+// ------------------------------------------------------------ dynamic runs
+
+#[test]
+fn run_json_summary() {
+    let dir = TempDir::new("run_json_summary");
+    let scene = dir.scene("cantilever.json", &short_cantilever());
+    let v = ok_json(&flexmb(["run", path_str(&scene), "--json"]));
+
+    let steps = v["steps"].as_u64().expect("steps");
+    assert_eq!(steps, 200);
+    assert!(v["newton_iterations"].as_u64().expect("newton_iterations") >= steps);
+    assert!(v["wall_time_s"].as_f64().expect("wall_time_s") >= 0.0);
+    let end = v["end_time"].as_f64().expect("end_time");
+    assert!((end - 0.2).abs() < 1e-9, "end_time {end}");
+    assert!(
+        v["scales"].is_null(),
+        "scales \"none\" is null: {}",
+        v["scales"]
+    );
+
+    let tip = &v["sensors"]["tip"];
+    let [fin, mean, min, max] = ["final", "mean", "min", "max"].map(|k| pair(&tip[k]));
+    for c in 0..2 {
+        assert!(min[c] <= mean[c] && mean[c] <= max[c], "{tip}");
+        assert!(min[c] <= fin[c] && fin[c] <= max[c], "{tip}");
+    }
+    // Released straight at rest: the tip starts at (1, 0) and goes down.
+    assert_eq!(max[1], 0.0);
+    assert!(min[1] < 0.0 && fin[1] < 0.0);
+}
+
+#[test]
+fn run_json_paper_scales() {
+    let dir = TempDir::new("run_json_paper_scales");
+    let mut scene = short_cantilever();
+    scene["solver"]["scales"] = json!("paper");
+    scene["solver"]["end_time"] = json!(0.05);
+    let path = dir.scene("cantilever_paper.json", &scene);
+    let v = ok_json(&flexmb(["run", path_str(&path), "--json"]));
+    let s = v["scales"].as_object().expect("scales is an object");
+    let get = |k: &str| {
+        s[k].as_f64()
+            .unwrap_or_else(|| panic!("scales.{k}: {}", v["scales"]))
+    };
+    // L = beam length, F = weight of one element, T = sqrt(n L / g).
+    let area = std::f64::consts::PI * 0.02f64.powi(2) / 4.0;
+    assert!(rel(get("length"), 1.0) < 1e-12);
+    assert!(rel(get("force"), 8030.0 * area * 9.8 * 0.1) < 1e-12);
+    assert!(rel(get("time"), (10.0f64 / 9.8).sqrt()) < 1e-12);
+    assert_eq!(v["steps"], 50);
+}
+
+#[test]
+fn run_csv_matches_the_summary() {
+    let dir = TempDir::new("run_csv_matches_the_summary");
+    let scene = dir.scene("cantilever.json", &short_cantilever());
+    let csv = dir.path("tip.csv");
+    let v = ok_json(&flexmb([
+        "run",
+        path_str(&scene),
+        "--csv",
+        path_str(&csv),
+        "--json",
+    ]));
+    let text = std::fs::read_to_string(&csv).expect("the CSV file");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,tip.x,tip.y"));
+    let rows: Vec<[f64; 3]> = lines
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|x| x.parse().expect("a number")).collect();
+            assert_eq!(f.len(), 3, "{l}");
+            [f[0], f[1], f[2]]
+        })
+        .collect();
+    let steps = v["steps"].as_u64().unwrap() as usize;
+    assert_eq!(rows.len(), steps + 1);
+    assert_eq!(rows[0], [0.0, 1.0, 0.0]);
+    assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]), "times increase");
+    // Both outputs print shortest round-trip decimals, but serde_json's
+    // default number parser (without its `float_roundtrip` feature) may be
+    // off by one ulp: compare to a few ulps.
+    let same = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs());
+    let last = rows.last().unwrap();
+    let fin = pair(&v["sensors"]["tip"]["final"]);
+    assert!(
+        same(last[1], fin[0]) && same(last[2], fin[1]),
+        "{last:?} vs {fin:?}"
+    );
+    assert!(same(last[0], v["end_time"].as_f64().unwrap()), "{last:?}");
+}
+
+#[test]
+fn run_text_output() {
+    let dir = TempDir::new("run_text_output");
+    let mut scene = short_cantilever();
+    scene["solver"]["end_time"] = json!(0.01);
+    let path = dir.scene("cantilever.json", &scene);
+    let o = flexmb(["run", path_str(&path)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.starts_with("10 steps"), "{out}");
+    assert!(out.contains("tip: final"), "{out}");
+}
+
+// ----------------------------------------------------------------- statics
+
+#[test]
+fn static_cantilever_matches_the_closed_form() {
+    let v = ok_json(&flexmb(["static", CANTILEVER, "--json"]));
+    assert!(v["newton_iterations"].as_u64().expect("newton_iterations") >= 1);
+    assert!(v["wall_time_s"].as_f64().expect("wall_time_s") >= 0.0);
+    let [x, y] = pair(&v["sensors"]["tip"]["position"]);
+
+    let (rho, d, g, l, e) = (8030.0, 0.02_f64, 9.8, 1.0_f64, 193e9);
+    let pi = std::f64::consts::PI;
+    let (a, i) = (pi * d * d / 4.0, pi * d.powi(4) / 64.0);
+    let exact = -rho * a * g * l.powi(4) / (8.0 * e * i);
+    assert!(rel(y, exact) < 1e-5, "tip y {y}, closed form {exact}");
+    assert!((x - 1.0).abs() < 1e-5, "tip x {x}");
+}
+
+#[test]
+fn static_tip_load_matches_the_closed_form() {
+    let scene = read_scene(TIP_LOAD);
+    let b = &scene["bodies"]["beam"];
+    let (start, end) = (pair(&b["start"]), pair(&b["end"]));
+    let l = (end[0] - start[0]).hypot(end[1] - start[1]);
+    let e = b["youngs_modulus"].as_f64().unwrap();
+    let i = b["section"]["second_moment"].as_f64().unwrap();
+    let loads = scene["loads"].as_array().unwrap();
+    assert_eq!(loads.len(), 1);
+    assert_eq!(loads[0]["node"], -1);
+    let p = pair(&loads[0]["force"])[1];
+    assert!(
+        scene.get("gravity").is_none_or(Value::is_null),
+        "no gravity"
+    );
+
+    let v = ok_json(&flexmb(["static", TIP_LOAD, "--json"]));
+    let y = pair(&v["sensors"]["tip"]["position"])[1];
+    let exact = p * l.powi(3) / (3.0 * e * i);
+    assert!(rel(y, exact) < 1e-4, "tip y {y}, closed form {exact}");
+}
+
+#[test]
+fn static_text_output() {
+    let o = flexmb(["static", CANTILEVER]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.starts_with("static equilibrium in"), "{out}");
+    assert!(out.contains("tip: x = "), "{out}");
+}
+
+#[test]
+fn static_pendulum_has_no_equilibrium() {
+    let o = flexmb(["static", PENDULUM]);
+    let err = fails(&o, 1, &["no static equilibrium"]);
+    assert!(err.contains("hint:"), "{err}");
+}
+
+// ------------------------------------------------------ solution failures
+
+#[test]
+fn soft_one_element_pendulum_is_unphysical() {
+    let dir = TempDir::new("soft_one_element_pendulum_is_unphysical");
+    let mut scene = read_scene(PENDULUM);
+    scene["bodies"]["beam"]["elements"] = json!(1);
+    scene["solver"]["end_time"] = json!(2.0);
+    // Keep only the sensors that exist on one element.
+    scene["sensors"] = json!({"tip": {"body": "beam", "node": -1}});
+    let path = dir.scene("pendulum1.json", &scene);
+
+    let o = flexmb(["run", path_str(&path)]);
+    let err = fails(
+        &o,
+        1,
+        &[
+            "unphysical solution",
+            "t = ",
+            "(step ",
+            "body 'beam'",
+            "element 0",
+        ],
+    );
+    assert!(err.contains("strain"), "{err}");
+    assert!(stdout(&o).is_empty());
+
+    let o = flexmb(["run", path_str(&path), "--json"]);
+    fails(&o, 1, &["unphysical solution"]);
+    let v: Value = serde_json::from_str(&stdout(&o)).expect("a JSON error report");
+    assert_eq!(v["status"], "error");
+    let msg = v["error"].as_str().expect("error message");
+    for n in ["unphysical solution", "step ", "body 'beam'", "element 0"] {
+        assert!(msg.contains(n), "expected {n:?} in {msg}");
+    }
+    assert!(v["hint"].as_str().is_some_and(|h| !h.is_empty()), "{v}");
+}
+
+// ------------------------------------------------------------- bad input
+
+#[test]
+fn malformed_scene_file() {
+    let dir = TempDir::new("malformed_scene_file");
+    let text = std::fs::read_to_string(CANTILEVER).unwrap();
+    let path = dir.write("bad.json", &text.replacen("\"loads\"", "\"loads\" [", 1));
+    for cmd in ["run", "static"] {
+        let o = flexmb([cmd, path_str(&path)]);
+        fails(&o, 2, &["invalid scene file", "line "]);
+    }
+    let o = flexmb(["run", path_str(&path), "--json"]);
+    fails(&o, 2, &["invalid scene file"]);
+    let v: Value = serde_json::from_str(&stdout(&o)).expect("a JSON error report");
+    assert_eq!(v["status"], "error");
+}
+
+#[test]
+fn unknown_body() {
+    let dir = TempDir::new("unknown_body");
+    let mut scene = short_cantilever();
+    scene["sensors"]["tip"]["body"] = json!("bam");
+    let path = dir.scene("bam.json", &scene);
+    for cmd in ["run", "static"] {
+        let o = flexmb([cmd, path_str(&path)]);
+        fails(&o, 2, &["sensors.tip.body", "unknown body 'bam'"]);
+    }
+}
+
+#[test]
+fn over_constrained_scene() {
+    let dir = TempDir::new("over_constrained_scene");
+    let mut scene = short_cantilever();
+    scene["joints"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"type": "clamp", "body": "beam", "node": 0}));
+    let path = dir.scene("two_clamps.json", &scene);
+    fails(
+        &flexmb(["run", path_str(&path)]),
+        2,
+        &["joints[1]", "over-constrained"],
+    );
+}
+
+#[test]
+fn missing_file() {
+    let dir = TempDir::new("missing_file");
+    let path = dir.path("no_such_scene.json");
+    let o = flexmb(["run", path_str(&path)]);
+    fails(&o, 2, &["no_such_scene.json"]);
+}
+
+#[test]
+fn unwritable_csv_file() {
+    let dir = TempDir::new("unwritable_csv_file");
+    let mut scene = short_cantilever();
+    scene["solver"]["end_time"] = json!(0.01);
+    let path = dir.scene("cantilever.json", &scene);
+    let csv = dir.path("no_such_dir").join("tip.csv");
+    let o = flexmb(["run", path_str(&path), "--csv", path_str(&csv)]);
+    fails(&o, 2, &["tip.csv"]);
+}
+
+#[test]
+fn unknown_option() {
+    let o = flexmb(["run", CANTILEVER, "--jsn"]);
+    fails(&o, 2, &["unknown option '--jsn'", "usage:"]);
+    // --csv belongs to run only.
+    let o = flexmb(["static", CANTILEVER, "--csv", "x.csv"]);
+    fails(&o, 2, &["unknown option '--csv'"]);
+}
+
+#[test]
+fn bad_command_lines() {
+    fails(
+        &flexmb::<[&str; 0], &str>([]),
+        2,
+        &["missing command", "usage:"],
+    );
+    fails(
+        &flexmb(["simulate", CANTILEVER]),
+        2,
+        &["unknown command 'simulate'"],
+    );
+    fails(&flexmb(["run"]), 2, &["missing scene file"]);
+    fails(&flexmb(["run", "--json"]), 2, &["missing scene file"]);
+    fails(
+        &flexmb(["run", CANTILEVER, "--csv"]),
+        2,
+        &["--csv needs a file name"],
+    );
+    fails(
+        &flexmb(["run", CANTILEVER, CANTILEVER]),
+        2,
+        &["unexpected argument"],
+    );
+}

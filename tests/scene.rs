@@ -1,0 +1,643 @@
+//! Scene validation: every bad input gives an `flexmb::Error` (never a
+//! panic) that says what is wrong and where, and valid scenes load.
+
+use flexmb::{Error, Model, Scales, Scene, Simulation};
+use serde_json::{Value, json};
+
+/// examples/scenes/cantilever.json, verbatim: also the scene that must load
+/// exactly as written.
+const CANTILEVER: &str = r#"{"gravity": [0.0, -9.8],
+ "bodies": {"beam": {"type": "ancf_beam", "start": [0.0, 0.0], "end": [1.0, 0.0],
+                     "elements": 10, "density": 8030.0, "youngs_modulus": 193e9,
+                     "section": {"circle": 0.02}}},
+ "joints": [{"type": "clamp", "body": "beam", "node": 0}],
+ "loads": [],
+ "sensors": {"tip": {"body": "beam", "node": -1}},
+ "solver": {"end_time": 2.0, "step": 1e-3, "step_policy": "physical",
+            "scales": "none", "newmark": {"beta": 0.3025, "gamma": 0.6}}}"#;
+
+// ---------------------------------------------------------------- helpers
+
+/// The cantilever as a JSON value.
+fn base() -> Value {
+    serde_json::from_str(CANTILEVER).expect("the embedded scene is valid JSON")
+}
+
+/// The cantilever edited by `edit`, as JSON text.
+fn scene_with(edit: impl FnOnce(&mut Value)) -> String {
+    let mut v = base();
+    edit(&mut v);
+    v.to_string()
+}
+
+/// Appends a joint to the cantilever's clamp.
+fn with_joint(joint: Value) -> String {
+    scene_with(|v| v["joints"].as_array_mut().unwrap().push(joint))
+}
+
+/// The cantilever's beam definition, for editing.
+fn beam(v: &mut Value) -> &mut Value {
+    &mut v["bodies"]["beam"]
+}
+
+fn build(text: &str) -> flexmb::Result<Model> {
+    Model::from_scene(&Scene::from_json(text)?)
+}
+
+/// The message of the expected `SceneParse` error.
+#[track_caller]
+fn parse_error(text: &str) -> String {
+    match Scene::from_json(text) {
+        Err(Error::SceneParse { message }) => {
+            let shown = Error::SceneParse {
+                message: message.clone(),
+            }
+            .to_string();
+            assert!(shown.contains(&message), "{shown}");
+            message
+        }
+        other => panic!("expected Error::SceneParse, got {other:?}"),
+    }
+}
+
+/// `(location, message)` of the expected `InvalidScene` error from building.
+#[track_caller]
+fn invalid(text: &str) -> (String, String) {
+    expect_invalid(build(text))
+}
+
+#[track_caller]
+fn expect_invalid<T: std::fmt::Debug>(r: flexmb::Result<T>) -> (String, String) {
+    match r {
+        Err(Error::InvalidScene { location, message }) => {
+            let shown = Error::InvalidScene {
+                location: location.clone(),
+                message: message.clone(),
+            }
+            .to_string();
+            assert!(
+                shown.contains(&location) && shown.contains(&message),
+                "{shown}"
+            );
+            (location, message)
+        }
+        other => panic!("expected Error::InvalidScene, got {other:?}"),
+    }
+}
+
+/// `(location, message)` of the expected `OverConstrained` error.
+#[track_caller]
+fn over_constrained(text: &str) -> (String, String) {
+    match build(text) {
+        Err(Error::OverConstrained { location, message }) => (location, message),
+        other => panic!("expected Error::OverConstrained, got {other:?}"),
+    }
+}
+
+#[track_caller]
+fn assert_contains(haystack: &str, needle: &str) {
+    assert!(
+        haystack.contains(needle),
+        "expected {needle:?} in {haystack:?}"
+    );
+}
+
+// ---------------------------------------------------------- valid scenes
+
+#[test]
+fn the_scene_as_written_parses_builds_and_runs() {
+    let mut scene = Scene::from_json(CANTILEVER).expect("parses");
+    let model = Model::from_scene(&scene).expect("builds");
+    assert_eq!(model.beams.len(), 1);
+    assert_eq!(model.beams[0].elements, 10);
+    assert_eq!(model.n_q(), 44);
+    assert_eq!(model.rows.len(), 4, "a clamp is 4 equations");
+    assert!(model.external_force.is_some());
+    assert_eq!(model.gravity, Some([0.0, -9.8]));
+
+    scene.solver.end_time = 0.01;
+    let run = flexmb::simulation::run(&scene).expect("runs");
+    assert_eq!(run.stats.steps, 10);
+    let tip = run.trajectory.sensor("tip").expect("tip sensor");
+    assert_eq!(tip.len(), 11);
+    assert_eq!(tip[0], [1.0, 0.0]);
+    let y = tip.last().unwrap()[1];
+    assert!(y < 0.0 && y > -1e-3, "tip y = {y}");
+}
+
+#[test]
+fn a_scene_without_joints_has_no_multiplier_rows() {
+    let model = build(&scene_with(|v| v["joints"] = json!([]))).unwrap();
+    assert!(model.rows.is_empty());
+    assert_eq!(model.joints, 0);
+    let model = build(&scene_with(|v| {
+        v.as_object_mut().unwrap().remove("joints");
+    }))
+    .unwrap();
+    assert!(model.rows.is_empty());
+}
+
+#[test]
+fn a_scene_without_gravity_or_loads_has_no_external_force() {
+    let model = build(&scene_with(|v| {
+        v.as_object_mut().unwrap().remove("gravity");
+    }))
+    .unwrap();
+    assert_eq!(model.external_force, None);
+    assert_eq!(model.gravity, None);
+    // Zero gravity counts as none.
+    let model = build(&scene_with(|v| v["gravity"] = json!([0.0, 0.0]))).unwrap();
+    assert_eq!(model.external_force, None);
+    // A point load alone gives a force.
+    let model = build(&scene_with(|v| {
+        v.as_object_mut().unwrap().remove("gravity");
+        v["loads"] = json!([{"type": "point", "body": "beam", "node": -1, "force": [0.0, -1.0]}]);
+    }))
+    .unwrap();
+    let f = model.external_force.expect("the point load");
+    let d = model.beams[0].node_dof(10);
+    assert_eq!((f[d], f[d + 1]), (0.0, -1.0));
+    assert_eq!(f.iter().filter(|x| **x != 0.0).count(), 1);
+}
+
+#[test]
+fn minus_one_is_the_last_node() {
+    let with_node = |k: i64| {
+        scene_with(|v| {
+            v["joints"] = json!([{"type": "clamp", "body": "beam", "node": k}]);
+            v["loads"] =
+                json!([{"type": "point", "body": "beam", "node": k, "force": [0.0, -1.0]}]);
+            v["sensors"]["tip"]["node"] = json!(k);
+        })
+    };
+    let last = build(&with_node(-1)).expect("-1 is accepted everywhere");
+    let ten = build(&with_node(10)).unwrap();
+    assert_eq!(last, ten);
+    assert_eq!(last.sensors[0].dof, last.beams[0].node_dof(10));
+    assert_ne!(last, build(&with_node(0)).unwrap());
+}
+
+#[test]
+fn boundary_newmark_parameters_are_accepted() {
+    // Trapezoidal rule: gamma = 1/2, beta = gamma / 2.
+    build(&scene_with(|v| {
+        v["solver"]["newmark"] = json!({"beta": 0.25, "gamma": 0.5});
+    }))
+    .expect("gamma = 1/2, beta = 1/4 is unconditionally stable");
+}
+
+#[test]
+fn a_ground_point_at_the_node_is_accepted() {
+    let model = build(&with_joint(
+        json!({"type": "revolute", "body": "beam", "node": -1, "ground": [1.0, 0.0]}),
+    ))
+    .expect("a propped cantilever");
+    assert_eq!(model.rows.len(), 6);
+}
+
+// --------------------------------------------------------- malformed text
+
+#[test]
+fn malformed_json_is_a_parse_error_with_its_line() {
+    let text = CANTILEVER.replacen(r#""loads": [],"#, r#""loads": [],,"#, 1);
+    let m = parse_error(&text);
+    assert_contains(&m, "line 6");
+
+    let m = parse_error(&CANTILEVER[..CANTILEVER.len() - 3]);
+    assert_contains(&m, "EOF");
+
+    let m = parse_error("");
+    assert_contains(&m, "EOF");
+}
+
+#[test]
+fn nan_is_not_json() {
+    for bad in ["NaN", "nan", "Infinity", "-Infinity"] {
+        let m = parse_error(&CANTILEVER.replacen("8030.0", bad, 1));
+        assert_contains(&m, "line 3");
+    }
+    // A number too large for f64 does not turn into infinity.
+    let m = parse_error(&CANTILEVER.replacen("193e9", "1e999", 1));
+    assert_contains(&m, "out of range");
+    assert_contains(&m, "line 3");
+}
+
+#[test]
+fn unknown_key_at_top_level() {
+    let m = parse_error(&scene_with(|v| v["gravit"] = json!([0.0, -9.8])));
+    assert_contains(&m, "unknown field `gravit`");
+    assert_contains(&m, "`gravity`");
+}
+
+#[test]
+fn unknown_key_in_a_body() {
+    let m = parse_error(&scene_with(|v| beam(v)["densty"] = json!(8030.0)));
+    assert_contains(&m, "unknown field `densty`");
+    assert_contains(&m, "`density`");
+    let m = parse_error(&scene_with(|v| beam(v)["type"] = json!("rigid")));
+    assert_contains(&m, "unknown variant `rigid`");
+    let m = parse_error(&scene_with(|v| beam(v)["section"]["radius"] = json!(0.01)));
+    assert_contains(&m, "unknown field `radius`");
+}
+
+#[test]
+fn unknown_key_in_a_joint() {
+    let m = parse_error(&scene_with(|v| v["joints"][0]["nodes"] = json!(1)));
+    assert_contains(&m, "unknown field `nodes`");
+    let m = parse_error(&scene_with(|v| v["joints"][0]["type"] = json!("weld")));
+    assert_contains(&m, "unknown variant `weld`");
+}
+
+#[test]
+fn unknown_key_in_solver() {
+    let m = parse_error(&scene_with(|v| v["solver"]["end"] = json!(1.0)));
+    assert_contains(&m, "unknown field `end`");
+    assert_contains(&m, "`end_time`");
+    let m = parse_error(&scene_with(|v| {
+        v["solver"]["newmark"]["alpha"] = json!(0.1)
+    }));
+    assert_contains(&m, "unknown field `alpha`");
+}
+
+// ------------------------------------------------------------------ names
+
+#[test]
+fn unknown_body_in_a_joint() {
+    let (loc, m) = invalid(&scene_with(|v| v["joints"][0]["body"] = json!("bam")));
+    assert_eq!(loc, "joints[0].body");
+    assert_contains(&m, "unknown body 'bam'");
+    assert_contains(&m, "beam");
+
+    let (loc, m) = invalid(&with_joint(
+        json!({"type": "revolute", "body": "beam", "node": -1,
+                                             "to": {"body": "bam", "node": 0}}),
+    ));
+    assert_eq!(loc, "joints[1].to.body");
+    assert_contains(&m, "unknown body 'bam'");
+}
+
+#[test]
+fn unknown_body_in_a_load() {
+    let (loc, m) = invalid(&scene_with(|v| {
+        v["loads"] = json!([{"type": "point", "body": "bam", "node": -1, "force": [0.0, -1.0]}]);
+    }));
+    assert_eq!(loc, "loads[0].body");
+    assert_contains(&m, "unknown body 'bam'");
+}
+
+#[test]
+fn unknown_body_in_a_sensor() {
+    let (loc, m) = invalid(&scene_with(|v| v["sensors"]["tip"]["body"] = json!("bam")));
+    assert_eq!(loc, "sensors.tip.body");
+    assert_contains(&m, "unknown body 'bam'");
+}
+
+// ------------------------------------------------------------ node indices
+
+#[test]
+fn node_index_past_the_last_node() {
+    let (loc, m) = invalid(&scene_with(|v| v["joints"][0]["node"] = json!(11)));
+    assert_eq!(loc, "joints[0].node");
+    assert_contains(&m, "node 11");
+    assert_contains(&m, "'beam'");
+    assert_contains(&m, "0..=10");
+
+    let (loc, m) = invalid(&scene_with(|v| {
+        v["loads"] = json!([{"type": "point", "body": "beam", "node": 11, "force": [0.0, -1.0]}]);
+    }));
+    assert_eq!(loc, "loads[0].node");
+    assert_contains(&m, "node 11");
+
+    let (loc, m) = invalid(&scene_with(|v| v["sensors"]["tip"]["node"] = json!(11)));
+    assert_eq!(loc, "sensors.tip.node");
+    assert_contains(&m, "node 11");
+
+    let (loc, m) = invalid(&with_joint(
+        json!({"type": "revolute", "body": "beam", "node": -1,
+                                             "to": {"body": "beam", "node": 11}}),
+    ));
+    assert_eq!(loc, "joints[1].to.node");
+    assert_contains(&m, "node 11");
+}
+
+#[test]
+fn negative_node_index_other_than_minus_one() {
+    let (loc, m) = invalid(&scene_with(|v| v["joints"][0]["node"] = json!(-2)));
+    assert_eq!(loc, "joints[0].node");
+    assert_contains(&m, "node -2");
+    assert_contains(&m, "-1");
+
+    let (loc, m) = invalid(&scene_with(|v| v["sensors"]["tip"]["node"] = json!(-11)));
+    assert_eq!(loc, "sensors.tip.node");
+    assert_contains(&m, "node -11");
+}
+
+// ------------------------------------------------------------------ beams
+
+#[test]
+fn beam_of_zero_length() {
+    let (loc, m) = invalid(&scene_with(|v| beam(v)["end"] = json!([0.0, 0.0])));
+    assert_eq!(loc, "bodies.beam.end");
+    assert_contains(&m, "length must be > 0");
+}
+
+#[test]
+fn beam_of_zero_elements() {
+    let (loc, m) = invalid(&scene_with(|v| beam(v)["elements"] = json!(0)));
+    assert_eq!(loc, "bodies.beam.elements");
+    assert_contains(&m, "must be in 1..=");
+    // An absurd count is rejected before any allocation.
+    let (loc, m) = invalid(&scene_with(|v| {
+        beam(v)["elements"] = json!(1_000_000_000u64)
+    }));
+    assert_eq!(loc, "bodies.beam.elements");
+    assert_contains(&m, "1000000000");
+    // Negative counts do not even parse.
+    let m = parse_error(&scene_with(|v| beam(v)["elements"] = json!(-3)));
+    assert_contains(&m, "-3");
+}
+
+#[test]
+fn non_positive_density() {
+    for bad in [0.0, -8030.0] {
+        let (loc, m) = invalid(&scene_with(|v| beam(v)["density"] = json!(bad)));
+        assert_eq!(loc, "bodies.beam.density");
+        assert_contains(&m, "> 0");
+        assert_contains(&m, &format!("got {bad}"));
+    }
+}
+
+#[test]
+fn non_positive_youngs_modulus() {
+    for bad in [0.0, -193e9] {
+        let (loc, m) = invalid(&scene_with(|v| beam(v)["youngs_modulus"] = json!(bad)));
+        assert_eq!(loc, "bodies.beam.youngs_modulus");
+        assert_contains(&m, "> 0");
+        assert_contains(&m, &format!("got {bad}"));
+    }
+}
+
+#[test]
+fn section_with_both_circle_and_area() {
+    let (loc, m) = invalid(&scene_with(|v| beam(v)["section"]["area"] = json!(1e-4)));
+    assert_eq!(loc, "bodies.beam.section");
+    assert_contains(&m, "circle");
+    assert_contains(&m, "second_moment");
+}
+
+#[test]
+fn section_with_area_but_no_second_moment() {
+    let (loc, m) = invalid(&scene_with(|v| beam(v)["section"] = json!({"area": 1e-4})));
+    assert_eq!(loc, "bodies.beam.section");
+    assert_contains(&m, "second_moment");
+    let (loc, _) = invalid(&scene_with(|v| beam(v)["section"] = json!({})));
+    assert_eq!(loc, "bodies.beam.section");
+}
+
+#[test]
+fn section_values_must_be_positive() {
+    let (loc, _) = invalid(&scene_with(|v| beam(v)["section"]["circle"] = json!(-0.02)));
+    assert_eq!(loc, "bodies.beam.section.circle");
+    let (loc, _) = invalid(&scene_with(|v| {
+        beam(v)["section"] = json!({"area": 1e-4, "second_moment": 0.0});
+    }));
+    assert_eq!(loc, "bodies.beam.section.second_moment");
+}
+
+// ---------------------------------------------------------------- joints
+
+#[test]
+fn revolute_with_both_ground_and_to() {
+    let (loc, m) = invalid(&with_joint(
+        json!({"type": "revolute", "body": "beam", "node": -1,
+                                             "ground": [1.0, 0.0],
+                                             "to": {"body": "beam", "node": 5}}),
+    ));
+    assert_eq!(loc, "joints[1]");
+    assert_contains(&m, "exactly one of");
+    assert_contains(&m, "ground");
+}
+
+#[test]
+fn revolute_with_neither_ground_nor_to() {
+    let (loc, m) = invalid(&with_joint(
+        json!({"type": "revolute", "body": "beam", "node": -1}),
+    ));
+    assert_eq!(loc, "joints[1]");
+    assert_contains(&m, "exactly one of");
+}
+
+#[test]
+fn revolute_of_a_node_to_itself() {
+    for other in [-1, 10] {
+        let (loc, m) = invalid(&with_joint(
+            json!({"type": "revolute", "body": "beam", "node": -1,
+                                                 "to": {"body": "beam", "node": other}}),
+        ));
+        assert_eq!(loc, "joints[1].to");
+        assert_contains(&m, "two different nodes");
+    }
+}
+
+#[test]
+fn two_clamps_on_the_same_node() {
+    let (loc, m) = over_constrained(&with_joint(
+        json!({"type": "clamp", "body": "beam", "node": 0}),
+    ));
+    assert_eq!(loc, "joints[1]");
+    assert_contains(&m, "'beam' node 0");
+}
+
+#[test]
+fn clamp_and_revolute_on_the_same_node() {
+    let revolute = json!({"type": "revolute", "body": "beam", "node": 0, "ground": [0.0, 0.0]});
+    let (loc, m) = over_constrained(&with_joint(revolute.clone()));
+    assert_eq!(loc, "joints[1]");
+    assert_contains(&m, "'beam' node 0");
+    // And in the other order.
+    let (loc, m) = over_constrained(&scene_with(|v| {
+        v["joints"] = json!([revolute, {"type": "clamp", "body": "beam", "node": 0}]);
+    }));
+    assert_eq!(loc, "joints[1]");
+    assert_contains(&m, "'beam' node 0");
+}
+
+#[test]
+fn two_revolutes_between_the_same_nodes() {
+    // A second beam "arm" from the cantilever's tip.
+    let two_beams = |extra: Vec<Value>| {
+        scene_with(|v| {
+            v["bodies"]["arm"] = json!({"type": "ancf_beam", "start": [1.0, 0.0], "end": [2.0, 0.0],
+                                        "elements": 4, "density": 8030.0, "youngs_modulus": 193e9,
+                                        "section": {"circle": 0.02}});
+            let joints = v["joints"].as_array_mut().unwrap();
+            joints.push(json!({"type": "revolute", "body": "beam", "node": -1,
+                               "to": {"body": "arm", "node": 0}}));
+            joints.extend(extra);
+        })
+    };
+    let model = build(&two_beams(vec![])).expect("one revolute is fine");
+    assert_eq!(model.rows.len(), 6);
+
+    let same =
+        json!({"type": "revolute", "body": "beam", "node": -1, "to": {"body": "arm", "node": 0}});
+    let (loc, m) = over_constrained(&two_beams(vec![same]));
+    assert_eq!(loc, "joints[2]");
+    assert_contains(&m, "'beam' node 10");
+
+    let reversed =
+        json!({"type": "revolute", "body": "arm", "node": 0, "to": {"body": "beam", "node": 10}});
+    let (loc, m) = over_constrained(&two_beams(vec![reversed]));
+    assert_eq!(loc, "joints[2]");
+    assert_contains(&m, "'arm' node 0");
+}
+
+#[test]
+fn ground_point_away_from_the_node() {
+    let (loc, m) = invalid(&with_joint(
+        json!({"type": "revolute", "body": "beam", "node": -1,
+                                             "ground": [1.0, 0.1]}),
+    ));
+    assert_eq!(loc, "joints[1].ground");
+    assert_contains(&m, "violated");
+    assert_contains(&m, "ground point");
+}
+
+// ---------------------------------------------------------------- scales
+
+#[test]
+fn misspelt_scales() {
+    let m = parse_error(&scene_with(|v| v["solver"]["scales"] = json!("papr")));
+    assert_contains(&m, "papr");
+    assert_contains(&m, "\"paper\"");
+}
+
+#[test]
+fn custom_scales_with_a_negative_length() {
+    let (loc, m) = invalid(&scene_with(|v| {
+        v["solver"]["scales"] = json!({"length": -1.0, "force": 1.0});
+    }));
+    assert_eq!(loc, "solver.scales.length");
+    assert_contains(&m, "got -1");
+    let (loc, _) = invalid(&scene_with(|v| {
+        v["solver"]["scales"] = json!({"length": 1.0, "force": 0.0});
+    }));
+    assert_eq!(loc, "solver.scales.force");
+    let m = parse_error(&scene_with(|v| {
+        v["solver"]["scales"] = json!({"length": 1.0})
+    }));
+    assert_contains(&m, "\"force\"");
+}
+
+#[test]
+fn paper_scales_need_gravity() {
+    for gravity in [None, Some(json!([0.0, 0.0]))] {
+        let text = scene_with(|v| {
+            match &gravity {
+                Some(g) => v["gravity"] = g.clone(),
+                None => {
+                    v.as_object_mut().unwrap().remove("gravity");
+                }
+            }
+            v["solver"]["scales"] = json!("paper");
+        });
+        // The model itself is fine; the scales are not.
+        let model = build(&text).expect("builds");
+        let (loc, m) = expect_invalid(Scales::from_def(&model, model.solver.scales));
+        assert_eq!(loc, "solver.scales");
+        assert_contains(&m, "gravity");
+        let scene = Scene::from_json(&text).unwrap();
+        let (loc, _) = expect_invalid(Simulation::new(&scene).map(|_| ()));
+        assert_eq!(loc, "solver.scales");
+    }
+}
+
+// ---------------------------------------------------------------- solver
+
+#[test]
+fn unstable_newmark() {
+    for (beta, gamma) in [(0.3025, 0.4), (0.25, 0.6), (0.1, 0.5)] {
+        let (loc, m) = invalid(&scene_with(|v| {
+            v["solver"]["newmark"] = json!({"beta": beta, "gamma": gamma});
+        }));
+        assert_eq!(loc, "solver.newmark");
+        assert_contains(&m, "not unconditionally stable");
+        assert_contains(&m, &format!("gamma = {gamma}"));
+    }
+    let (loc, _) = invalid(&scene_with(|v| {
+        v["solver"]["newmark"] = json!({"beta": -0.3, "gamma": 0.6});
+    }));
+    assert_eq!(loc, "solver.newmark.beta");
+}
+
+#[test]
+fn non_positive_step() {
+    for bad in [0.0, -1e-3] {
+        let (loc, m) = invalid(&scene_with(|v| v["solver"]["step"] = json!(bad)));
+        assert_eq!(loc, "solver.step");
+        assert_contains(&m, "> 0");
+    }
+}
+
+#[test]
+fn absurd_step_counts_are_rejected() {
+    for (step, end) in [(1e-300, 2.0), (1e-12, 2.0), (1e-3, 1e300)] {
+        let scene = Scene::from_json(&scene_with(|v| {
+            v["solver"]["step"] = json!(step);
+            v["solver"]["end_time"] = json!(end);
+        }))
+        .unwrap();
+        match Simulation::new(&scene) {
+            Err(Error::InvalidScene { location, message }) => {
+                assert_eq!(location, "solver.step");
+                assert_contains(&message, "steps");
+            }
+            Err(other) => panic!("unexpected error {other:?}"),
+            Ok(_) => panic!("step {step}, end {end} accepted"),
+        }
+    }
+}
+
+#[test]
+fn partial_newmark_takes_defaults() {
+    let scene = Scene::from_json(&scene_with(|v| {
+        v["solver"]["newmark"] = json!({"beta": 0.3});
+    }))
+    .unwrap();
+    assert_eq!(scene.solver.newmark.beta, 0.3);
+    assert_eq!(scene.solver.newmark.gamma, 0.6);
+}
+
+#[test]
+fn non_positive_end_time() {
+    for bad in [0.0, -2.0] {
+        let (loc, m) = invalid(&scene_with(|v| v["solver"]["end_time"] = json!(bad)));
+        assert_eq!(loc, "solver.end_time");
+        assert_contains(&m, "> 0");
+    }
+}
+
+#[test]
+fn other_solver_settings() {
+    let (loc, _) = invalid(&scene_with(|v| v["solver"]["max_iterations"] = json!(0)));
+    assert_eq!(loc, "solver.max_iterations");
+    let (loc, _) = invalid(&scene_with(|v| v["solver"]["tolerance"] = json!(0.0)));
+    assert_eq!(loc, "solver.tolerance");
+    let (loc, _) = invalid(&scene_with(|v| v["solver"]["strain_limit"] = json!(-0.05)));
+    assert_eq!(loc, "solver.strain_limit");
+}
+
+#[test]
+fn a_scene_without_bodies() {
+    let (loc, m) = invalid(&scene_with(|v| {
+        v["bodies"] = json!({});
+        v["joints"] = json!([]);
+        v["sensors"] = json!({});
+    }));
+    assert_eq!(loc, "bodies");
+    assert_contains(&m, "no bodies");
+    let m = parse_error(&scene_with(|v| {
+        v.as_object_mut().unwrap().remove("bodies");
+    }));
+    assert_contains(&m, "missing field `bodies`");
+}
