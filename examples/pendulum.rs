@@ -27,10 +27,10 @@ const REPEATS: usize = 3;
 fn reference_scene(n: usize, h: f64) -> Scene {
     let mut s = samples::pendulum(n);
     s.solver.step = h;
-    s.solver.newmark = NewmarkDef {
+    s.solver.newmark = Some(NewmarkDef {
         beta: 0.25,
         gamma: 0.5,
-    };
+    });
     s
 }
 

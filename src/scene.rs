@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::integrator::{JacobianPolicy, Method};
 
 /// A whole scene: bodies, joints, loads, sensors and solver settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -247,6 +248,14 @@ impl Default for NewmarkDef {
     }
 }
 
+/// HHT-alpha parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HhtDef {
+    /// `alpha in [-1/3, 0]`; more negative damps more.
+    pub alpha: f64,
+}
+
 /// Solver settings; every field has a documented default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -260,8 +269,17 @@ pub struct SolverDef {
     pub step_policy: StepPolicy,
     /// Scales of the non-dimensional layer; default `none`.
     pub scales: ScalesDef,
-    /// Newmark parameters; default beta = 0.3025, gamma = 0.6.
-    pub newmark: NewmarkDef,
+    /// Newmark parameters; default beta = 0.3025, gamma = 0.6. Exclusive
+    /// with `hht`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub newmark: Option<NewmarkDef>,
+    /// HHT-alpha instead of Newmark: `{"alpha": a}`, `a in [-1/3, 0]`
+    /// (second order; `alpha = 0` is the trapezoidal rule).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hht: Option<HhtDef>,
+    /// Newton's matrix policy: `"reuse"` (modified Newton, default) or
+    /// `"full"` (refresh at every iteration).
+    pub jacobian: JacobianPolicy,
     /// Newton convergence tolerance on the weighted increment, relative to
     /// the model's length; default 1e-10.
     pub tolerance: f64,
@@ -272,6 +290,19 @@ pub struct SolverDef {
     pub strain_limit: f64,
 }
 
+impl SolverDef {
+    /// The integration method these settings select.
+    pub fn method(&self) -> Method {
+        match (self.hht, self.newmark) {
+            (Some(HhtDef { alpha }), _) => Method::Hht { alpha },
+            (None, n) => {
+                let NewmarkDef { beta, gamma } = n.unwrap_or_default();
+                Method::Newmark { beta, gamma }
+            }
+        }
+    }
+}
+
 impl Default for SolverDef {
     fn default() -> Self {
         Self {
@@ -279,7 +310,9 @@ impl Default for SolverDef {
             step: 1e-3,
             step_policy: StepPolicy::Physical,
             scales: ScalesDef::None,
-            newmark: NewmarkDef::default(),
+            newmark: None,
+            hht: None,
+            jacobian: JacobianPolicy::Reuse,
             tolerance: 1e-10,
             max_iterations: 25,
             strain_limit: 0.05,

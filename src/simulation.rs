@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::integrator::{self, Newmark, Newton, Stats};
+use crate::integrator::{self, Newton, Stats};
 use crate::model::Model;
 use crate::output::{Recorder, RunReport, StaticReport, Trajectory};
 use crate::scaling::Scales;
@@ -122,7 +122,7 @@ impl Simulation {
         }
         let (tol, iters) = (model.solver.tolerance, model.solver.max_iterations);
         let system = System::new(model, scales);
-        let newton = Newton::new(&system, tol, iters)?;
+        let newton = Newton::new(&system, tol, iters, system.model().solver.jacobian)?;
         Ok(Self { system, newton })
     }
 
@@ -142,10 +142,7 @@ impl Simulation {
         let start = Instant::now();
         let (h, steps) = self.step_plan();
         let model = self.system.model();
-        let method = Newmark {
-            beta: model.solver.newmark.beta,
-            gamma: model.solver.newmark.gamma,
-        };
+        let method = model.solver.method();
         let scales = self.system.scaling().scales;
         let mut recorder = Recorder::new(model, self.system.scaling(), steps + 1);
         let q0 = self.system.initial_coordinates();

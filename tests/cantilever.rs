@@ -61,10 +61,10 @@ fn free_vibration_has_the_first_bending_frequency() {
     // small step: the tip oscillates about its static deflection with the
     // first mode's period (13.7 Hz); higher modes carry ~3% of the amplitude.
     let mut scene = samples::cantilever(10);
-    scene.solver.newmark = NewmarkDef {
+    scene.solver.newmark = Some(NewmarkDef {
         beta: 0.25,
         gamma: 0.5,
-    };
+    });
     scene.solver.step = 1e-4;
     scene.solver.end_time = 0.5;
     let run = simulation::run(&scene).unwrap();

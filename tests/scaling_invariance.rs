@@ -2,7 +2,8 @@
 //! dimensional one: integrated at `h* = h / T` it must reproduce the
 //! dimensional trajectory to round-off (formulation section 5).
 
-use flexmb::scene::{ScalesDef, Scene, StepPolicy};
+use flexmb::integrator::JacobianPolicy;
+use flexmb::scene::{HhtDef, ScalesDef, Scene, StepPolicy};
 use flexmb::{samples, simulation};
 
 fn tip_history(scene: &Scene) -> (Vec<[f64; 2]>, usize) {
@@ -62,14 +63,32 @@ fn check_paths_agree(dimensional: Scene) {
     }
 }
 
+/// Both Newton matrix policies: the reuse decisions compare unit-free
+/// rates with thresholds, so they come out alike on both paths (measured
+/// differences 1e-14 m on the cantilever, 1e-12 m on the pendulum).
+fn with_policies(scene: Scene) {
+    for policy in [JacobianPolicy::Reuse, JacobianPolicy::Full] {
+        let mut s = scene.clone();
+        s.solver.jacobian = policy;
+        check_paths_agree(s);
+    }
+}
+
 #[test]
 fn cantilever_paths_agree_to_round_off() {
-    check_paths_agree(samples::cantilever(10));
+    with_policies(samples::cantilever(10));
 }
 
 #[test]
 fn pendulum_paths_agree_to_round_off() {
-    check_paths_agree(samples::pendulum(10));
+    with_policies(samples::pendulum(10));
+}
+
+#[test]
+fn hht_paths_agree_to_round_off() {
+    let mut s = samples::pendulum(10);
+    s.solver.hht = Some(HhtDef { alpha: -0.1 });
+    with_policies(s);
 }
 
 #[test]

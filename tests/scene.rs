@@ -599,13 +599,39 @@ fn absurd_step_counts_are_rejected() {
 }
 
 #[test]
+fn hht_settings_are_checked() {
+    let (loc, m) = invalid(&scene_with(|v| {
+        v["solver"]["hht"] = json!({"alpha": -0.1});
+    }));
+    assert_eq!(loc, "solver");
+    assert_contains(&m, "not both");
+    for alpha in [0.1, -0.5] {
+        let (loc, m) = invalid(&scene_with(|v| {
+            v["solver"].as_object_mut().unwrap().remove("newmark");
+            v["solver"]["hht"] = json!({ "alpha": alpha });
+        }));
+        assert_eq!(loc, "solver.hht.alpha");
+        assert_contains(&m, "[-1/3, 0]");
+    }
+    let ok = scene_with(|v| {
+        v["solver"].as_object_mut().unwrap().remove("newmark");
+        v["solver"]["hht"] = json!({"alpha": -0.05});
+        v["solver"]["jacobian"] = json!("full");
+    });
+    let scene = Scene::from_json(&ok).unwrap();
+    Model::from_scene(&scene).unwrap();
+    let bad = scene_with(|v| v["solver"]["jacobian"] = json!("sometimes"));
+    assert_contains(&parse_error(&bad), "sometimes");
+}
+
+#[test]
 fn partial_newmark_takes_defaults() {
     let scene = Scene::from_json(&scene_with(|v| {
         v["solver"]["newmark"] = json!({"beta": 0.3});
     }))
     .unwrap();
-    assert_eq!(scene.solver.newmark.beta, 0.3);
-    assert_eq!(scene.solver.newmark.gamma, 0.6);
+    assert_eq!(scene.solver.newmark.unwrap().beta, 0.3);
+    assert_eq!(scene.solver.newmark.unwrap().gamma, 0.6);
 }
 
 #[test]

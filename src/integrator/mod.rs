@@ -12,8 +12,8 @@ mod newmark;
 mod newton;
 mod statics;
 
-pub use newmark::{Newmark, State, integrate};
-pub use newton::{Newton, Stats};
+pub use newmark::{Method, State, integrate};
+pub use newton::{JacobianPolicy, Newton, Stats};
 pub use statics::solve_static;
 
 use crate::error::Violation;

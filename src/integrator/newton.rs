@@ -27,18 +27,45 @@ pub struct Stats {
     pub max_step_iterations: usize,
 }
 
+/// How often the iteration matrix is refreshed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianPolicy {
+    /// Full Newton: assemble and factorise at every iteration.
+    Full,
+    /// Modified Newton: keep the factorisation across iterations and steps
+    /// while the observed contraction rate stays below [`THETA_REFRESH`];
+    /// refresh when it degrades or an iteration fails.
+    #[default]
+    Reuse,
+}
+
+/// A contraction rate above which the next solve refreshes the matrix.
+pub const THETA_REFRESH: f64 = 0.1;
+/// A contraction rate at which an iteration on a stale matrix is abandoned.
+const THETA_DIVERGE: f64 = 0.9;
+
 /// The Newton solver with its buffers and factorisation, allocated once.
 pub struct Newton {
     tolerance: f64,
     max_iterations: usize,
+    policy: JacobianPolicy,
     lu: SparseLu,
     vals: Vec<f64>,
     rhs: Vec<f64>,
     a: Vec<f64>,
+    /// Start of the current solve, for restarts on a refreshed matrix.
+    q_start: Vec<f64>,
+    lambda_start: Vec<f64>,
     /// Slots of the coordinate-block diagonal.
     diag_slots: Vec<usize>,
     /// Slots of the `Phi_q` and `Phi_q^T` blocks.
     constraint_slots: Vec<usize>,
+    /// The factorisation in `lu`: its mass coefficient and constraint scale,
+    /// or `None` when there is none usable.
+    factored: Option<(f64, f64)>,
+    /// Refresh the matrix at the next iteration.
+    refresh: bool,
     /// Iterations so far (all calls).
     iterations: usize,
 }
@@ -84,7 +111,12 @@ impl From<LuFailure> for Failure {
 impl Newton {
     /// Buffers and symbolic LU analysis for `dae`; tolerance on the weighted
     /// increment `max_i |w_i dq_i|` and iteration budget per solve.
-    pub fn new(dae: &impl Dae, tolerance: f64, max_iterations: usize) -> Result<Self, Error> {
+    pub fn new(
+        dae: &impl Dae,
+        tolerance: f64,
+        max_iterations: usize,
+        policy: JacobianPolicy,
+    ) -> Result<Self, Error> {
         let p = dae.pattern();
         let (nq, n) = (dae.n_q(), p.n());
         let lu = SparseLu::new(p).map_err(|e| Error::Singular {
@@ -94,10 +126,13 @@ impl Newton {
         Ok(Self {
             tolerance,
             max_iterations,
+            policy,
             lu,
             vals: vec![0.0; p.nnz()],
             rhs: vec![0.0; n],
             a: vec![0.0; nq],
+            q_start: vec![0.0; nq],
+            lambda_start: vec![0.0; n - nq],
             diag_slots: (0..nq)
                 .map(|i| p.slot(i, i).expect("diagonal in pattern"))
                 .collect(),
@@ -106,6 +141,8 @@ impl Newton {
                 .filter(|&(i, j, _)| i >= nq || j >= nq)
                 .map(|(_, _, k)| k)
                 .collect(),
+            factored: None,
+            refresh: true,
             iterations: 0,
         })
     }
@@ -121,8 +158,9 @@ impl Newton {
     }
 
     /// Factorises the current `vals` after scaling its constraint blocks;
-    /// returns the scale `s`.
+    /// returns the scale `s`. A failure leaves no usable factorisation.
     fn factor(&mut self) -> Result<f64, Failure> {
+        self.factored = None;
         let s = self
             .diag_slots
             .iter()
@@ -160,13 +198,17 @@ impl Newton {
         for (l, x) in lambda.iter_mut().zip(&self.rhs[nq..]) {
             *l = s * x;
         }
+        // A mass-only matrix: not reusable for the steps.
+        self.factored = None;
         Ok(())
     }
 
-    /// Newton on `(q, lambda)` from their given values (the predictor) until
-    /// the weighted increment is below the tolerance. On success `q`,
-    /// `lambda` hold the solution and the accelerations are
-    /// `c_mass (q - q_tilde)`; returns the iterations used.
+    /// Newton on `(q, lambda)` from their given values (the predictor) for
+    /// the residual `r(q, a, lambda) + offset` with `a = c_mass (q - q_tilde)`
+    /// (`offset` adds to the coordinate rows; HHT uses it, see
+    /// [`super::newmark`]). Converged when the weighted increment `|dq|_w`
+    /// is below the tolerance. On success `q`, `lambda` hold the solution; returns the
+    /// iterations used.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve(
         &mut self,
@@ -174,26 +216,79 @@ impl Newton {
         t: f64,
         c_mass: f64,
         q_tilde: &[f64],
+        offset: Option<&[f64]>,
         load: f64,
         q: &mut [f64],
         lambda: &mut [f64],
     ) -> Result<usize, Failure> {
+        self.q_start.copy_from_slice(q);
+        self.lambda_start.copy_from_slice(lambda);
+        let mut used = 0;
+        loop {
+            match self.iterate(dae, t, c_mass, q_tilde, offset, load, q, lambda) {
+                Ok(it) => return Ok(used + it),
+                Err((it, f, fresh)) => {
+                    used += it;
+                    let retry =
+                        matches!(f, Failure::NotConverged { .. } | Failure::NonFinite(_)) && !fresh;
+                    if !retry {
+                        return Err(f);
+                    }
+                    // The stale matrix failed: restart on a fresh one.
+                    q.copy_from_slice(&self.q_start);
+                    lambda.copy_from_slice(&self.lambda_start);
+                    self.refresh = true;
+                }
+            }
+        }
+    }
+
+    /// One Newton run from the current `(q, lambda)`; on failure returns the
+    /// iterations spent, the reason and whether a fresh matrix was used.
+    #[allow(clippy::too_many_arguments)]
+    fn iterate(
+        &mut self,
+        dae: &mut impl Dae,
+        t: f64,
+        c_mass: f64,
+        q_tilde: &[f64],
+        offset: Option<&[f64]>,
+        load: f64,
+        q: &mut [f64],
+        lambda: &mut [f64],
+    ) -> Result<usize, (usize, Failure, bool)> {
         let nq = dae.n_q();
         let mut increment = f64::INFINITY;
+        let mut previous = f64::NAN;
+        let mut fresh = false;
         for it in 1..=self.max_iterations {
             self.iterations += 1;
             for ((a, &qi), &qt) in self.a.iter_mut().zip(q.iter()).zip(q_tilde) {
                 *a = c_mass * (qi - qt);
             }
             dae.residual(t, q, &self.a, lambda, load, &mut self.rhs);
-            if !self.rhs.iter().all(|x| x.is_finite()) {
-                return Err(Failure::NonFinite("residual"));
+            if let Some(off) = offset {
+                for (r, o) in self.rhs.iter_mut().zip(off) {
+                    *r += o;
+                }
             }
-            dae.iteration_matrix(t, q, lambda, c_mass, 1.0, &mut self.vals);
-            let s = self.factor()?;
+            if !self.rhs.iter().all(|x| x.is_finite()) {
+                return Err((it, Failure::NonFinite("residual"), fresh));
+            }
+            let stale = self.factored.is_none_or(|(c, _)| c != c_mass);
+            if self.refresh || stale || self.policy == JacobianPolicy::Full {
+                dae.iteration_matrix(t, q, lambda, c_mass, 1.0, &mut self.vals);
+                let s = self.factor().map_err(|f| (it, f, true))?;
+                self.factored = Some((c_mass, s));
+                self.refresh = false;
+                fresh = true;
+            }
+            let s = self.factored.map_or(1.0, |(_, s)| s);
             self.rhs.iter_mut().for_each(|x| *x = -*x);
             self.rhs[nq..].iter_mut().for_each(|x| *x *= s);
-            self.lu.solve_in_place(&mut self.rhs)?;
+            self.lu
+                .solve_in_place(&mut self.rhs)
+                .map_err(|f| (it, f.into(), fresh))?;
             increment = 0.0;
             for ((qi, dq), w) in q
                 .iter_mut()
@@ -207,15 +302,41 @@ impl Newton {
                 *l += s * x;
             }
             if !increment.is_finite() {
-                return Err(Failure::NonFinite("Newton increment"));
+                return Err((it, Failure::NonFinite("Newton increment"), fresh));
             }
             if increment <= self.tolerance {
                 return Ok(it);
             }
+            if it > 1 {
+                // Contraction rate of this solve. It decides when to refresh,
+                // not when to stop: a rate measured on the first increments
+                // underestimates slowly contracting error components, and
+                // stopping on `theta / (1 - theta) |dq|` was measured to leave
+                // errors that accumulate over steps far above the tolerance.
+                let theta = increment / previous;
+                if theta >= THETA_DIVERGE && !fresh {
+                    return Err((
+                        it,
+                        Failure::NotConverged {
+                            iterations: it,
+                            increment,
+                        },
+                        fresh,
+                    ));
+                }
+                if theta > THETA_REFRESH {
+                    self.refresh = true;
+                }
+            }
+            previous = increment;
         }
-        Err(Failure::NotConverged {
-            iterations: self.max_iterations,
-            increment,
-        })
+        Err((
+            self.max_iterations,
+            Failure::NotConverged {
+                iterations: self.max_iterations,
+                increment,
+            },
+            fresh,
+        ))
     }
 }

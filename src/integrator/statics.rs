@@ -27,7 +27,7 @@ pub fn solve_static<D: Dae>(
         let target = (load + inc).min(1.0);
         q_try.copy_from_slice(&q);
         l_try.copy_from_slice(&lambda);
-        match newton.solve(dae, 0.0, 0.0, q0, target, &mut q_try, &mut l_try) {
+        match newton.solve(dae, 0.0, 0.0, q0, None, target, &mut q_try, &mut l_try) {
             Ok(_) => {
                 std::mem::swap(&mut q, &mut q_try);
                 std::mem::swap(&mut lambda, &mut l_try);

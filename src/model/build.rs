@@ -7,7 +7,10 @@ use std::f64::consts::PI;
 use super::joint::{fix_pair, tie_pair};
 use super::{AncfElement, Beam, ConstraintRow, Model, RowKind, Sensor};
 use crate::error::{Error, Result};
-use crate::scene::{BodyDef, JointDef, LoadDef, NodeRef, ScalesDef, Scene, SectionDef, SolverDef};
+use crate::scene::{
+    BodyDef, HhtDef, JointDef, LoadDef, NewmarkDef, NodeRef, ScalesDef, Scene, SectionDef,
+    SolverDef,
+};
 
 /// A constrained node position may be off its joint by at most this fraction
 /// of the model length before the scene is rejected.
@@ -325,18 +328,36 @@ fn external_force(scene: &Scene, res: &Resolver, n_q: usize) -> Result<Option<Ve
 fn solver(s: &SolverDef) -> Result<SolverDef> {
     positive("solver.end_time", s.end_time)?;
     positive("solver.step", s.step)?;
-    positive("solver.newmark.beta", s.newmark.beta)?;
     positive("solver.tolerance", s.tolerance)?;
     positive("solver.strain_limit", s.strain_limit)?;
-    let (beta, gamma) = (s.newmark.beta, s.newmark.gamma);
-    if !(gamma >= 0.5 && 2.0 * beta >= gamma) {
-        return Err(Error::invalid(
-            "solver.newmark",
-            format!(
-                "beta = {beta}, gamma = {gamma} is not unconditionally stable: \
-                 need gamma >= 1/2 and beta >= gamma / 2 (e.g. beta = 0.3025, gamma = 0.6)"
-            ),
-        ));
+    match (s.newmark, s.hht) {
+        (Some(_), Some(_)) => {
+            return Err(Error::invalid(
+                "solver",
+                r#"give either "newmark" or "hht", not both"#,
+            ));
+        }
+        (_, Some(HhtDef { alpha })) => {
+            if !(-1.0 / 3.0..=0.0).contains(&alpha) {
+                return Err(Error::invalid(
+                    "solver.hht.alpha",
+                    format!("must lie in [-1/3, 0], got {alpha}"),
+                ));
+            }
+        }
+        (newmark, None) => {
+            let NewmarkDef { beta, gamma } = newmark.unwrap_or_default();
+            positive("solver.newmark.beta", beta)?;
+            if !(gamma >= 0.5 && 2.0 * beta >= gamma) {
+                return Err(Error::invalid(
+                    "solver.newmark",
+                    format!(
+                        "beta = {beta}, gamma = {gamma} is not unconditionally stable: \
+                         need gamma >= 1/2 and beta >= gamma / 2 (e.g. beta = 0.3025, gamma = 0.6)"
+                    ),
+                ));
+            }
+        }
     }
     if s.max_iterations == 0 {
         return Err(Error::invalid("solver.max_iterations", "must be >= 1"));

@@ -1,0 +1,116 @@
+//! The integrators on toy DAEs with closed-form solutions, without beams
+//! (the `Dae` contract): order of accuracy of Newmark and HHT-alpha on a
+//! linear oscillator, and Newton's matrix policies agreeing.
+
+use flexmb::error::Violation;
+use flexmb::integrator::{Dae, JacobianPolicy, Method, Newton, integrate};
+use flexmb::linalg::Pattern;
+
+/// `m x'' + k x = 0`, `x(0) = 1`, `x'(0) = 0`: `x = cos(omega t)`.
+struct Oscillator {
+    m: f64,
+    k: f64,
+    pattern: Pattern,
+    weights: Vec<f64>,
+}
+
+impl Oscillator {
+    fn new(m: f64, k: f64) -> Self {
+        Self {
+            m,
+            k,
+            pattern: Pattern::new(1, []),
+            weights: vec![1.0],
+        }
+    }
+}
+
+impl Dae for Oscillator {
+    fn n_q(&self) -> usize {
+        1
+    }
+    fn n_lambda(&self) -> usize {
+        0
+    }
+    fn pattern(&self) -> &Pattern {
+        &self.pattern
+    }
+    fn increment_weights(&self) -> &[f64] {
+        &self.weights
+    }
+    fn residual(&mut self, _t: f64, q: &[f64], a: &[f64], _l: &[f64], _load: f64, r: &mut [f64]) {
+        r[0] = self.m * a[0] + self.k * q[0];
+    }
+    fn iteration_matrix(
+        &mut self,
+        _t: f64,
+        _q: &[f64],
+        _l: &[f64],
+        c_mass: f64,
+        c_stiff: f64,
+        vals: &mut [f64],
+    ) {
+        vals[0] = c_mass * self.m + c_stiff * self.k;
+    }
+    fn check_state(&self, _q: &[f64]) -> Result<(), Violation> {
+        Ok(())
+    }
+}
+
+/// |x(1) - cos(omega)| for step `h`.
+fn error_at_one(method: Method, h: f64) -> f64 {
+    let mut dae = Oscillator::new(2.0, 2.0 * 39.0);
+    let omega = 39.0_f64.sqrt();
+    let mut newton = Newton::new(&dae, 1e-13, 10, JacobianPolicy::Reuse).unwrap();
+    let steps = (1.0 / h).round() as usize;
+    let mut last = 0.0;
+    integrate(&mut dae, &mut newton, method, &[1.0], h, steps, |s| {
+        last = s.q[0]
+    })
+    .unwrap();
+    (last - omega.cos()).abs()
+}
+
+/// Observed order from errors at h and h/2.
+fn order(method: Method) -> f64 {
+    let (e1, e2) = (error_at_one(method, 1e-3), error_at_one(method, 5e-4));
+    (e1 / e2).log2()
+}
+
+#[test]
+fn damped_newmark_is_first_order() {
+    let p = order(Method::Newmark {
+        beta: 0.3025,
+        gamma: 0.6,
+    });
+    assert!((p - 1.0).abs() < 0.1, "order {p}");
+}
+
+#[test]
+fn trapezoidal_and_hht_are_second_order() {
+    for m in [
+        Method::Newmark {
+            beta: 0.25,
+            gamma: 0.5,
+        },
+        Method::Hht { alpha: 0.0 },
+        Method::Hht { alpha: -0.1 },
+        Method::Hht { alpha: -0.3 },
+    ] {
+        let p = order(m);
+        assert!((p - 2.0).abs() < 0.1, "{m:?}: order {p}");
+    }
+}
+
+#[test]
+fn hht_with_zero_alpha_is_the_trapezoidal_rule() {
+    let a = error_at_one(Method::Hht { alpha: 0.0 }, 1e-3);
+    let b = error_at_one(
+        Method::Newmark {
+            beta: 0.25,
+            gamma: 0.5,
+        },
+        1e-3,
+    );
+    assert!((a - b).abs() < 1e-14, "{a} vs {b}");
+}
