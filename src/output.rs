@@ -6,37 +6,54 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::integrator::Stats;
-use crate::model::{ConstraintRow, Model, RowKind};
+use crate::model::{ConstraintRow, Model, RowKind, SensorKind};
 use crate::scaling::{Scales, Scaling};
+use crate::scene::EnergyKind;
 
-/// Time history of every sensor (physical units: s, m).
+/// Time history of every sensor (physical units: s, m, J).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trajectory {
-    /// Sensor names, in column order.
+    /// Position sensor names, in column order.
     pub names: Vec<String>,
     /// Sample times (s), starting at 0.
     pub times: Vec<f64>,
     /// `positions[s][k]`: position of sensor `s` at `times[k]` (m).
     pub positions: Vec<Vec<[f64; 2]>>,
+    /// Scalar sensor names (energies), in column order after the positions.
+    pub channels: Vec<String>,
+    /// `values[c][k]`: scalar sensor `c` at `times[k]` (J).
+    pub values: Vec<Vec<f64>>,
 }
 
 impl Trajectory {
     /// An empty trajectory with room for `samples` samples of each sensor.
-    pub fn with_capacity(names: Vec<String>, samples: usize) -> Self {
-        let positions = names.iter().map(|_| Vec::with_capacity(samples)).collect();
+    pub fn with_capacity(names: Vec<String>, channels: Vec<String>, samples: usize) -> Self {
         Self {
+            positions: names.iter().map(|_| Vec::with_capacity(samples)).collect(),
+            values: channels
+                .iter()
+                .map(|_| Vec::with_capacity(samples))
+                .collect(),
             names,
+            channels,
             times: Vec::with_capacity(samples),
-            positions,
         }
     }
 
-    /// The history of the sensor called `name`.
+    /// The history of the position sensor called `name`.
     pub fn sensor(&self, name: &str) -> Option<&[[f64; 2]]> {
         self.names
             .iter()
             .position(|n| n == name)
             .map(|k| self.positions[k].as_slice())
+    }
+
+    /// The history of the scalar sensor called `name`.
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.channels
+            .iter()
+            .position(|n| n == name)
+            .map(|k| self.values[k].as_slice())
     }
 
     /// Position of sensor `name` at time `t` (s), linearly interpolated
@@ -56,11 +73,15 @@ impl Trajectory {
         Some([0, 1].map(|c| p[k - 1][c] + w * (p[k][c] - p[k - 1][c])))
     }
 
-    /// CSV text: a header `t,<sensor>.x,<sensor>.y,...` and one row per sample.
+    /// CSV text: a header `t,<sensor>.x,<sensor>.y,...,<channel>,...` and
+    /// one row per sample.
     pub fn to_csv(&self) -> String {
         let mut out = String::from("t");
         for n in &self.names {
             write!(out, ",{n}.x,{n}.y").expect("writing to a String");
+        }
+        for n in &self.channels {
+            write!(out, ",{n}").expect("writing to a String");
         }
         out.push('\n');
         for (k, t) in self.times.iter().enumerate() {
@@ -68,23 +89,37 @@ impl Trajectory {
             for p in &self.positions {
                 write!(out, ",{},{}", p[k][0], p[k][1]).expect("writing to a String");
             }
+            for v in &self.values {
+                write!(out, ",{}", v[k]).expect("writing to a String");
+            }
             out.push('\n');
         }
         out
     }
 
-    /// Per-sensor summaries (final, mean over all samples including t = 0, min, max).
+    /// Per-sensor summaries (final, mean over all samples including t = 0,
+    /// min, max): 2-arrays for positions, numbers for scalars.
     pub fn summaries(&self) -> serde_json::Map<String, serde_json::Value> {
-        self.names
-            .iter()
-            .zip(&self.positions)
-            .map(|(n, p)| {
-                (
-                    n.clone(),
-                    serde_json::to_value(Summary::of(p)).expect("plain numbers"),
-                )
-            })
-            .collect()
+        let positions = self.names.iter().zip(&self.positions).map(|(n, p)| {
+            let s = [0, 1].map(|c| Summary::of(p.iter().map(|x| x[c])));
+            (
+                n.clone(),
+                serde_json::json!({
+                    "final": [s[0].last, s[1].last],
+                    "mean": [s[0].mean, s[1].mean],
+                    "min": [s[0].min, s[1].min],
+                    "max": [s[0].max, s[1].max],
+                }),
+            )
+        });
+        let channels = self.channels.iter().zip(&self.values).map(|(n, v)| {
+            let s = Summary::of(v.iter().copied());
+            (
+                n.clone(),
+                serde_json::json!({"final": s.last, "mean": s.mean, "min": s.min, "max": s.max}),
+            )
+        });
+        positions.chain(channels).collect()
     }
 }
 
@@ -92,7 +127,15 @@ impl Trajectory {
 /// the integrator's scaled state to SI. Storage is reserved up front.
 pub struct Recorder {
     trajectory: Trajectory,
+    /// x-coordinate index of each position sensor.
     dofs: Vec<usize>,
+    /// Kind of each scalar sensor.
+    energies: Vec<EnergyKind>,
+    /// The model, kept only when energies are recorded.
+    model: Option<Model>,
+    /// Physical state buffers for the energies (empty without them).
+    q: Vec<f64>,
+    v: Vec<f64>,
     d: Vec<f64>,
     time: f64,
     position_rows: Vec<ConstraintRow>,
@@ -102,10 +145,27 @@ pub struct Recorder {
 impl Recorder {
     /// A recorder for `samples` samples of `model`'s sensors under `scaling`.
     pub fn new(model: &Model, scaling: &Scaling, samples: usize) -> Self {
-        let names = model.sensors.iter().map(|s| s.name.clone()).collect();
+        let (mut names, mut dofs, mut channels, mut energies) = (vec![], vec![], vec![], vec![]);
+        for s in &model.sensors {
+            match s.kind {
+                SensorKind::Position(d) => {
+                    names.push(s.name.clone());
+                    dofs.push(d);
+                }
+                SensorKind::Energy(k) => {
+                    channels.push(s.name.clone());
+                    energies.push(k);
+                }
+            }
+        }
+        let n = if energies.is_empty() { 0 } else { model.n_q() };
         Self {
-            trajectory: Trajectory::with_capacity(names, samples),
-            dofs: model.sensors.iter().map(|s| s.dof).collect(),
+            trajectory: Trajectory::with_capacity(names, channels, samples),
+            dofs,
+            model: (!energies.is_empty()).then(|| model.clone()),
+            energies,
+            q: vec![0.0; n],
+            v: vec![0.0; n],
             d: scaling.d.clone(),
             time: scaling.scales.time,
             position_rows: model
@@ -118,11 +178,21 @@ impl Recorder {
         }
     }
 
-    /// Records the scaled state `q` at scaled time `t`.
-    pub fn record(&mut self, t: f64, q: &[f64]) {
+    /// Records the scaled state `(q, q')` at scaled time `t`.
+    pub fn record(&mut self, t: f64, q: &[f64], v: &[f64]) {
         self.trajectory.times.push(t * self.time);
         for (p, &d) in self.trajectory.positions.iter_mut().zip(&self.dofs) {
             p.push([q[d] * self.d[d], q[d + 1] * self.d[d + 1]]);
+        }
+        if let Some(model) = &self.model {
+            for i in 0..self.q.len() {
+                self.q[i] = q[i] * self.d[i];
+                self.v[i] = v[i] * self.d[i] / self.time;
+            }
+            let e = model.energies(&self.q, &self.v);
+            for (c, &k) in self.trajectory.values.iter_mut().zip(&self.energies) {
+                c.push(e.get(k));
+            }
         }
         for r in &self.position_rows {
             let phi = r
@@ -141,32 +211,38 @@ impl Recorder {
     }
 }
 
-/// Statistics of one sensor's history (m).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// Statistics of one scalar history.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Summary {
     /// Last sample.
-    #[serde(rename = "final")]
-    pub final_: [f64; 2],
+    pub last: f64,
     /// Mean of all samples, t = 0 included.
-    pub mean: [f64; 2],
-    /// Component-wise minimum.
-    pub min: [f64; 2],
-    /// Component-wise maximum.
-    pub max: [f64; 2],
+    pub mean: f64,
+    /// Minimum.
+    pub min: f64,
+    /// Maximum.
+    pub max: f64,
 }
 
 impl Summary {
     /// Summary of a non-empty history.
-    pub fn of(p: &[[f64; 2]]) -> Self {
-        let n = p.len() as f64;
-        let fold =
-            |f: fn(f64, f64) -> f64, init: f64, c: usize| p.iter().map(|x| x[c]).fold(init, f);
-        Self {
-            final_: *p.last().expect("a trajectory has its t = 0 sample"),
-            mean: [0, 1].map(|c| p.iter().map(|x| x[c]).sum::<f64>() / n),
-            min: [0, 1].map(|c| fold(f64::min, f64::INFINITY, c)),
-            max: [0, 1].map(|c| fold(f64::max, f64::NEG_INFINITY, c)),
+    pub fn of(values: impl Iterator<Item = f64>) -> Self {
+        let (mut n, mut sum) = (0usize, 0.0);
+        let mut s = Summary {
+            last: f64::NAN,
+            mean: f64::NAN,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+        };
+        for x in values {
+            n += 1;
+            sum += x;
+            s.last = x;
+            s.min = s.min.min(x);
+            s.max = s.max.max(x);
         }
+        s.mean = sum / n as f64;
+        s
     }
 }
 
@@ -193,6 +269,8 @@ pub struct RunReport {
     pub scales: Option<Scales>,
     /// Largest violation of a position constraint over the run (m).
     pub max_constraint_violation: f64,
+    /// Largest |chord strain| of any element over the run.
+    pub max_strain: f64,
     /// Per sensor: `final`, `mean`, `min`, `max` positions (m).
     pub sensors: serde_json::Map<String, serde_json::Value>,
 }
@@ -218,6 +296,7 @@ impl RunReport {
         step: f64,
         scales: Scales,
         max_violation: f64,
+        max_strain: f64,
         traj: &Trajectory,
     ) -> Self {
         Self {
@@ -231,6 +310,7 @@ impl RunReport {
             step,
             scales: (!scales.is_identity()).then_some(scales),
             max_constraint_violation: max_violation,
+            max_strain,
             sensors: traj.summaries(),
         }
     }

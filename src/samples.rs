@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use crate::scene::{
-    BodyDef, JointDef, NodeRef, ScalesDef, Scene, SectionDef, SolverDef, StepPolicy,
+    BodyDef, JointDef, NodeRef, ScalesDef, Scene, SectionDef, SensorDef, SolverDef, StepPolicy,
 };
 
 /// Density (kg/m^3), paper Table 3.
@@ -70,10 +70,10 @@ fn beam_scene(n: usize, youngs_modulus: f64, joint: JointDef) -> Scene {
         loads: vec![],
         sensors: BTreeMap::from([(
             "tip".to_string(),
-            NodeRef {
+            SensorDef::Node(NodeRef {
                 body: "beam".to_string(),
                 node: -1,
-            },
+            }),
         )]),
         solver: SolverDef::default(),
     }

@@ -143,8 +143,67 @@ pub enum LoadDef {
     },
 }
 
-/// A sensor: the position of a beam node.
-pub type SensorDef = NodeRef;
+/// What a sensor records: `{"body": name, "node": i}` (a node's position,
+/// m) or `{"energy": kind}` (an energy of the whole system, J).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SensorDef {
+    /// The position of a beam node.
+    Node(NodeRef),
+    /// An energy of the whole system.
+    Energy(EnergyKind),
+}
+
+/// The energies a sensor can record (J). The linear stiffness model is not
+/// derived from a potential, so `strain` (`1/2 e^T K_T e + 1/2 EA l eps^2`
+/// per element) and hence `total` are not exactly conserved even by an
+/// energy-conserving integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EnergyKind {
+    /// `1/2 q'^T M q'`.
+    Kinetic,
+    /// Potential of gravity and the constant loads, `-F_ext^T (q - q0)`
+    /// (zero in the initial configuration).
+    Potential,
+    /// Elastic energy of the beams.
+    Strain,
+    /// Kinetic + potential + strain.
+    Total,
+}
+
+const SENSOR_FORMAT: &str = r#"expected {"body": name, "node": i} or {"energy": "kinetic" | "potential" | "strain" | "total"}"#;
+
+impl<'de> Deserialize<'de> for SensorDef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::Error as _;
+        let v = serde_json::Value::deserialize(d)?;
+        let Some(map) = v.as_object() else {
+            return Err(D::Error::custom(SENSOR_FORMAT));
+        };
+        if let Some(kind) = map.get("energy") {
+            if map.len() > 1 {
+                return Err(D::Error::custom(format!(
+                    "an energy sensor has the one key \"energy\": {SENSOR_FORMAT}"
+                )));
+            }
+            return serde_json::from_value(kind.clone())
+                .map(SensorDef::Energy)
+                .map_err(|e| D::Error::custom(format!("{e}: {SENSOR_FORMAT}")));
+        }
+        serde_json::from_value(v)
+            .map(SensorDef::Node)
+            .map_err(|e| D::Error::custom(format!("{e}: {SENSOR_FORMAT}")))
+    }
+}
+
+impl Serialize for SensorDef {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            SensorDef::Node(r) => r.serialize(s),
+            SensorDef::Energy(k) => serde_json::json!({ "energy": k }).serialize(s),
+        }
+    }
+}
 
 /// Which quantity the step is given in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::integrator::{self, Newton, Stats};
-use crate::model::Model;
+use crate::model::{Model, SensorKind};
 use crate::output::{Recorder, RunReport, StaticReport, Trajectory};
 use crate::scaling::Scales;
 use crate::scene::{Scene, SolverDef, StepPolicy};
@@ -42,6 +42,8 @@ pub struct Run {
     pub scales: Scales,
     /// Largest |Phi| of a position constraint over all samples (m).
     pub max_constraint_violation: f64,
+    /// Largest |chord strain| of any element over the run.
+    pub max_strain: f64,
 }
 
 impl Run {
@@ -53,6 +55,7 @@ impl Run {
             self.step,
             self.scales,
             self.max_constraint_violation,
+            self.max_strain,
             &self.trajectory,
         )
     }
@@ -61,8 +64,10 @@ impl Run {
 /// A static equilibrium.
 #[derive(Debug, Clone)]
 pub struct Equilibrium {
-    /// Sensor positions (m), in sensor order.
+    /// Position sensors (m), in sensor order.
     pub sensors: Vec<(String, [f64; 2])>,
+    /// Energy sensors at the equilibrium (J; kinetic energy is zero).
+    pub energies: Vec<(String, f64)>,
     /// Physical coordinates of the equilibrium.
     pub q: Vec<f64>,
     /// Solver counters.
@@ -82,6 +87,11 @@ impl Equilibrium {
                 .sensors
                 .iter()
                 .map(|(n, p)| (n.clone(), serde_json::json!({ "position": p })))
+                .chain(
+                    self.energies
+                        .iter()
+                        .map(|(n, e)| (n.clone(), serde_json::json!({ "value": e }))),
+                )
                 .collect(),
         }
     }
@@ -153,7 +163,7 @@ impl Simulation {
             &q0,
             h / scales.time,
             steps,
-            |s| recorder.record(s.t, s.q),
+            |s| recorder.record(s.t, s.q, s.v),
         )?;
         let (trajectory, max_constraint_violation) = recorder.finish();
         Ok(Run {
@@ -163,6 +173,7 @@ impl Simulation {
             step: h,
             scales,
             max_constraint_violation,
+            max_strain: self.system.max_strain(),
         })
     }
 
@@ -174,15 +185,18 @@ impl Simulation {
             integrator::solve_static(&mut self.system, &mut self.newton, &q0)?;
         let d = &self.system.scaling().d;
         let q: Vec<f64> = q.iter().zip(d).map(|(x, d)| x * d).collect();
-        let sensors = self
-            .system
-            .model()
-            .sensors
-            .iter()
-            .map(|s| (s.name.clone(), [q[s.dof], q[s.dof + 1]]))
-            .collect();
+        let model = self.system.model();
+        let (mut sensors, mut energies) = (vec![], vec![]);
+        let e = model.energies(&q, &vec![0.0; q.len()]);
+        for s in &model.sensors {
+            match s.kind {
+                SensorKind::Position(d) => sensors.push((s.name.clone(), [q[d], q[d + 1]])),
+                SensorKind::Energy(k) => energies.push((s.name.clone(), e.get(k))),
+            }
+        }
         Ok(Equilibrium {
             sensors,
+            energies,
             q,
             stats,
             wall_time_s: start.elapsed().as_secs_f64(),

@@ -49,6 +49,8 @@ pub struct System {
     /// Per pattern slot, the factor of the scaling congruence (empty when dimensional).
     slot_scale: Vec<f64>,
     weights: Vec<f64>,
+    /// Largest |chord strain| of any element over the checked states.
+    max_strain: f64,
     /// Physical work buffers.
     q: Vec<f64>,
     a: Vec<f64>,
@@ -134,6 +136,7 @@ impl System {
             elements,
             slot_scale,
             weights,
+            max_strain: 0.0,
             q: vec![0.0; nq],
             a: vec![0.0; nq],
             lambda: vec![0.0; nl],
@@ -161,6 +164,12 @@ impl System {
     /// The model.
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// Largest |chord strain| of any element over the states checked so far
+    /// (every accepted step).
+    pub fn max_strain(&self) -> f64 {
+        self.max_strain
     }
 
     /// The scaling in use.
@@ -294,7 +303,7 @@ impl Dae for System {
         }
     }
 
-    fn check_state(&self, q: &[f64]) -> Result<(), Violation> {
+    fn check_state(&mut self, q: &[f64]) -> Result<(), Violation> {
         if let Some(i) = q.iter().position(|x| !x.is_finite()) {
             return Err(Violation::NonFinite {
                 what: format!("coordinate {i}"),
@@ -306,6 +315,7 @@ impl Dae for System {
                 let dof = b.node_dof(k);
                 let x = Vec8::from_fn(|i, _| q[dof + i] * self.scaling.d[dof + i]);
                 let strain = b.element.axial_state(&x).strain;
+                self.max_strain = self.max_strain.max(strain.abs());
                 if strain.is_nan() || strain.abs() > limit {
                     return Err(Violation::Strain {
                         body: self.model.beams[bi].name.clone(),

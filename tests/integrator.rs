@@ -52,7 +52,7 @@ impl Dae for Oscillator {
     ) {
         vals[0] = c_mass * self.m + c_stiff * self.k;
     }
-    fn check_state(&self, _q: &[f64]) -> Result<(), Violation> {
+    fn check_state(&mut self, _q: &[f64]) -> Result<(), Violation> {
         Ok(())
     }
 }

@@ -173,7 +173,10 @@ fn minus_one_is_the_last_node() {
     let last = build(&with_node(-1)).expect("-1 is accepted everywhere");
     let ten = build(&with_node(10)).unwrap();
     assert_eq!(last, ten);
-    assert_eq!(last.sensors[0].dof, last.beams[0].node_dof(10));
+    assert_eq!(
+        last.sensors[0].kind,
+        flexmb::model::SensorKind::Position(last.beams[0].node_dof(10))
+    );
     assert_ne!(last, build(&with_node(0)).unwrap());
 }
 

@@ -65,7 +65,7 @@ def parse_args(argv=None):
     p.add_argument("--fast", action="store_true",
                    help="load exudynCPPfast (no range checks, AVX2) instead of exudynCPP")
     p.add_argument("--demo-default-newton", action="store_true",
-                   help="also run the n = 30 cantilever for 0.01 s with Exudyn's DEFAULT Newton "
+                   help="also run the n = 30 cantilever for 0.07 s with Exudyn's DEFAULT Newton "
                         "settings (residual criterion, adaptive step) to show why they are not used")
     a = p.parse_args(argv)
     if a.repeats is None:
@@ -140,14 +140,16 @@ def build(case, n):
     return SC, mbs, sensor, time.perf_counter() - t0
 
 
-def dynamic_settings(h, t_end=T_END, exudyn_default_newton=False):
+def dynamic_settings(h, t_end=T_END, exudyn_default_newton=False, integrator=None):
+    """Settings of one run; integrator None = --integrator (references pass "genalpha")."""
+    integrator = integrator or ARGS.integrator
     s = exu.SimulationSettings()
     ti = s.timeIntegration
     ti.numberOfSteps = int(round(t_end / h))
     ti.endTime = t_end
     ti.verboseMode = 0
     ga = ti.generalizedAlpha
-    if ARGS.integrator == "genalpha":
+    if integrator == "genalpha":
         ga.spectralRadius = ARGS.rho
     else:
         ga.useNewmark = True
@@ -175,10 +177,10 @@ def jsonable(d):
     return json.loads(json.dumps(d, default=str))
 
 
-def run_dynamic(case, n, h, t_end=T_END, exudyn_default_newton=False):
+def run_dynamic(case, n, h, t_end=T_END, exudyn_default_newton=False, integrator=None):
     """One dynamic run; returns a dict of measurements."""
     SC, mbs, sensor, t_asm = build(case, n)
-    s = dynamic_settings(h, t_end, exudyn_default_newton)
+    s = dynamic_settings(h, t_end, exudyn_default_newton, integrator)
     t0 = time.perf_counter()
     exu.SolveDynamic(mbs, s, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     wall = time.perf_counter() - t0
@@ -194,7 +196,7 @@ def run_dynamic(case, n, h, t_end=T_END, exudyn_default_newton=False):
         return [float(data[k, 1]), float(data[k, 2])]
 
     out = {
-        "case": case, "n": n, "h": h, "end_time": t_end,
+        "case": case, "n": n, "h": h, "end_time": t_end, "integrator": integrator or ARGS.integrator,
         "steps_requested": int(round(t_end / h)),
         "steps_taken": int(it.currentStepIndex) - 1,
         "newton_iterations": int(it.newtonStepsCount),
@@ -271,7 +273,7 @@ def main():
 
     demo = None
     if ARGS.demo_default_newton:
-        t_demo = 0.01
+        t_demo = 0.07
         d = run_dynamic("cantilever", 30, H, t_end=t_demo, exudyn_default_newton=True)
         demo = {k: d[k] for k in ("n", "h", "end_time", "steps_requested", "steps_taken",
                                   "newton_iterations", "jacobians", "wall_solve_s")}
@@ -287,11 +289,12 @@ def main():
             print(f"  {case:10s} n = {n:3d}: {r['wall_solve_s']:.3f} s, {r['newton_iterations']} it, "
                   f"{r['jacobians']} jac", flush=True)
         if ARGS.ref != "none":
-            ref = run_dynamic(case, REF_N, REF_H)
+            # references always use the second-order generalized-alpha, whatever is timed
+            ref = run_dynamic(case, REF_N, REF_H, integrator="genalpha")
             entry = {"ref": ref}
             print(f"  {case:10s} reference n = {REF_N}, h = {REF_H}: {ref['wall_solve_s']:.1f} s", flush=True)
             if ARGS.ref == "full":
-                chk = run_dynamic(case, CHK_N, CHK_H)
+                chk = run_dynamic(case, CHK_N, CHK_H, integrator="genalpha")
                 entry["refined"] = chk
                 entry["ref_error_estimate"] = {
                     "tip_t1": dist(ref["tip_t1"], chk["tip_t1"]),
@@ -353,7 +356,8 @@ def main():
         "step": H, "end_time": T_END, "sensor_period": SAMPLE,
         "tip_mean_definition": "mean over all sensor samples at 1e-3 s spacing in [0, 2] s, including t = 0",
         "newton_criterion": f"residualMode = 1: L2 norm of the ODE2 increment <= {ARGS.newton_tol:g}",
-        "reference": {"n": REF_N, "h": REF_H, "refined_n": CHK_N, "refined_h": CHK_H, "mode": ARGS.ref},
+        "reference": {"n": REF_N, "h": REF_H, "refined_n": CHK_N, "refined_h": CHK_H, "mode": ARGS.ref,
+                      "integrator": f"genalpha, spectral radius {ARGS.rho}"},
         "repeats": ARGS.repeats, "elements": ARGS.elements, "quick": ARGS.quick,
         "fast_module_requested": ARGS.fast,
         "timeIntegration": jsonable(s.timeIntegration.GetDictionary()),

@@ -50,7 +50,7 @@ pub trait Dae {
         vals: &mut [f64],
     );
     /// Checks that an accepted state is physical (e.g. strain bounds).
-    fn check_state(&self, q: &[f64]) -> Result<(), Violation>;
+    fn check_state(&mut self, q: &[f64]) -> Result<(), Violation>;
     /// Physical time (s) of the DAE's time `t` (for messages).
     fn physical_time(&self, t: f64) -> f64 {
         t

@@ -35,14 +35,15 @@ pub enum JacobianPolicy {
     Full,
     /// Modified Newton: keep the factorisation across iterations and steps
     /// while the observed contraction rate stays below [`THETA_REFRESH`];
-    /// refresh when it degrades or an iteration fails.
+    /// refresh when it degrades; when a solve fails, redo it from the
+    /// predictor with full Newton.
     #[default]
     Reuse,
 }
 
 /// A contraction rate above which the next solve refreshes the matrix.
 pub const THETA_REFRESH: f64 = 0.1;
-/// A contraction rate at which an iteration on a stale matrix is abandoned.
+/// A contraction rate at which a modified-Newton solve is abandoned.
 const THETA_DIVERGE: f64 = 0.9;
 
 /// The Newton solver with its buffers and factorisation, allocated once.
@@ -54,7 +55,7 @@ pub struct Newton {
     vals: Vec<f64>,
     rhs: Vec<f64>,
     a: Vec<f64>,
-    /// Start of the current solve, for restarts on a refreshed matrix.
+    /// Start of the current solve, for a restart with full Newton.
     q_start: Vec<f64>,
     lambda_start: Vec<f64>,
     /// Slots of the coordinate-block diagonal.
@@ -223,28 +224,26 @@ impl Newton {
     ) -> Result<usize, Failure> {
         self.q_start.copy_from_slice(q);
         self.lambda_start.copy_from_slice(lambda);
-        let mut used = 0;
-        loop {
-            match self.iterate(dae, t, c_mass, q_tilde, offset, load, q, lambda) {
-                Ok(it) => return Ok(used + it),
-                Err((it, f, fresh)) => {
-                    used += it;
-                    let retry =
-                        matches!(f, Failure::NotConverged { .. } | Failure::NonFinite(_)) && !fresh;
-                    if !retry {
-                        return Err(f);
-                    }
-                    // The stale matrix failed: restart on a fresh one.
-                    q.copy_from_slice(&self.q_start);
-                    lambda.copy_from_slice(&self.lambda_start);
-                    self.refresh = true;
-                }
+        let full = self.policy == JacobianPolicy::Full;
+        match self.iterate(dae, t, c_mass, q_tilde, offset, load, q, lambda, full) {
+            Ok(it) => Ok(it),
+            Err((it, Failure::NotConverged { .. } | Failure::NonFinite(_))) if !full => {
+                // Modified Newton failed: restart from the predictor with
+                // full Newton, whose quadratic convergence reaches where a
+                // frozen matrix diverges (large steps, strong nonlinearity).
+                q.copy_from_slice(&self.q_start);
+                lambda.copy_from_slice(&self.lambda_start);
+                self.iterate(dae, t, c_mass, q_tilde, offset, load, q, lambda, true)
+                    .map(|more| it + more)
+                    .map_err(|(_, f)| f)
             }
+            Err((_, f)) => Err(f),
         }
     }
 
-    /// One Newton run from the current `(q, lambda)`; on failure returns the
-    /// iterations spent, the reason and whether a fresh matrix was used.
+    /// One Newton run from the current `(q, lambda)`, refreshing the matrix
+    /// at every iteration when `full`; on failure returns the iterations
+    /// spent and the reason.
     #[allow(clippy::too_many_arguments)]
     fn iterate(
         &mut self,
@@ -256,11 +255,11 @@ impl Newton {
         load: f64,
         q: &mut [f64],
         lambda: &mut [f64],
-    ) -> Result<usize, (usize, Failure, bool)> {
+        full: bool,
+    ) -> Result<usize, (usize, Failure)> {
         let nq = dae.n_q();
         let mut increment = f64::INFINITY;
         let mut previous = f64::NAN;
-        let mut fresh = false;
         for it in 1..=self.max_iterations {
             self.iterations += 1;
             for ((a, &qi), &qt) in self.a.iter_mut().zip(q.iter()).zip(q_tilde) {
@@ -273,22 +272,21 @@ impl Newton {
                 }
             }
             if !self.rhs.iter().all(|x| x.is_finite()) {
-                return Err((it, Failure::NonFinite("residual"), fresh));
+                return Err((it, Failure::NonFinite("residual")));
             }
             let stale = self.factored.is_none_or(|(c, _)| c != c_mass);
-            if self.refresh || stale || self.policy == JacobianPolicy::Full {
+            if self.refresh || stale || full {
                 dae.iteration_matrix(t, q, lambda, c_mass, 1.0, &mut self.vals);
-                let s = self.factor().map_err(|f| (it, f, true))?;
+                let s = self.factor().map_err(|f| (it, f))?;
                 self.factored = Some((c_mass, s));
                 self.refresh = false;
-                fresh = true;
             }
             let s = self.factored.map_or(1.0, |(_, s)| s);
             self.rhs.iter_mut().for_each(|x| *x = -*x);
             self.rhs[nq..].iter_mut().for_each(|x| *x *= s);
             self.lu
                 .solve_in_place(&mut self.rhs)
-                .map_err(|f| (it, f.into(), fresh))?;
+                .map_err(|f| (it, f.into()))?;
             increment = 0.0;
             for ((qi, dq), w) in q
                 .iter_mut()
@@ -302,7 +300,7 @@ impl Newton {
                 *l += s * x;
             }
             if !increment.is_finite() {
-                return Err((it, Failure::NonFinite("Newton increment"), fresh));
+                return Err((it, Failure::NonFinite("Newton increment")));
             }
             if increment <= self.tolerance {
                 return Ok(it);
@@ -314,14 +312,13 @@ impl Newton {
                 // stopping on `theta / (1 - theta) |dq|` was measured to leave
                 // errors that accumulate over steps far above the tolerance.
                 let theta = increment / previous;
-                if theta >= THETA_DIVERGE && !fresh {
+                if theta >= THETA_DIVERGE && !full {
                     return Err((
                         it,
                         Failure::NotConverged {
                             iterations: it,
                             increment,
                         },
-                        fresh,
                     ));
                 }
                 if theta > THETA_REFRESH {
@@ -336,7 +333,6 @@ impl Newton {
                 iterations: self.max_iterations,
                 increment,
             },
-            fresh,
         ))
     }
 }

@@ -168,6 +168,14 @@ impl AncfElement {
         s.ke * (self.ea / self.length * s.strain)
     }
 
+    /// Elastic energy `1/2 e^T K_T e + 1/2 EA l eps^2` (J), given `K_T`
+    /// ([`Self::bending_stiffness`]). The linear model's forces are not its
+    /// gradient: the axial force uses the frozen-strain form.
+    pub fn strain_energy(&self, e: &Vec8, bending: &Mat8) -> f64 {
+        let eps = self.axial_state(e).strain;
+        0.5 * e.dot(&(bending * e)) + 0.5 * self.ea * self.length * eps * eps
+    }
+
     /// Consistent tangent of [`Self::axial_force`]:
     /// `dQ_L/de = (EA/l) [eps K + (K e) (d eps/de)^T]` with
     /// `d eps/d r(l) = -d eps/d r(0) = (r(l) - r(0)) / (d l)`.

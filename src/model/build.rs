@@ -5,11 +5,11 @@ use std::collections::BTreeMap;
 use std::f64::consts::PI;
 
 use super::joint::{fix_pair, tie_pair};
-use super::{AncfElement, Beam, ConstraintRow, Model, RowKind, Sensor};
+use super::{AncfElement, Beam, ConstraintRow, Model, RowKind, Sensor, SensorKind};
 use crate::error::{Error, Result};
 use crate::scene::{
     BodyDef, HhtDef, JointDef, LoadDef, NewmarkDef, NodeRef, ScalesDef, Scene, SectionDef,
-    SolverDef,
+    SensorDef, SolverDef,
 };
 
 /// A constrained node position may be off its joint by at most this fraction
@@ -406,11 +406,16 @@ impl Model {
         let sensors = scene
             .sensors
             .iter()
-            .map(|(name, r)| {
-                let n = res.node_ref(&format!("sensors.{name}"), r)?;
+            .map(|(name, def)| {
+                let kind = match def {
+                    SensorDef::Node(r) => {
+                        SensorKind::Position(res.dof(res.node_ref(&format!("sensors.{name}"), r)?))
+                    }
+                    SensorDef::Energy(k) => SensorKind::Energy(*k),
+                };
                 Ok(Sensor {
                     name: name.clone(),
-                    dof: res.dof(n),
+                    kind,
                 })
             })
             .collect::<Result<Vec<_>>>()?;

@@ -9,7 +9,7 @@ pub mod joint;
 pub use beam::AncfElement;
 pub use joint::{ConstraintRow, RowKind};
 
-use crate::scene::SolverDef;
+use crate::scene::{EnergyKind, SolverDef};
 
 /// A planar ANCF beam meshed into equal elements.
 ///
@@ -49,13 +49,45 @@ impl Beam {
     }
 }
 
-/// A recorded point: the position of one beam node.
+/// What a sensor records.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SensorKind {
+    /// The position of a node: global index of its x coordinate (y follows).
+    Position(usize),
+    /// An energy of the whole system.
+    Energy(EnergyKind),
+}
+
+/// A recorded quantity.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sensor {
     /// Sensor name from the scene.
     pub name: String,
-    /// Global index of the node's x coordinate (y follows).
-    pub dof: usize,
+    /// What it records.
+    pub kind: SensorKind,
+}
+
+/// Energies of a state (J); see [`EnergyKind`] for their definitions.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Energies {
+    /// `1/2 q'^T M q'`.
+    pub kinetic: f64,
+    /// `-F_ext^T (q - q0)`.
+    pub potential: f64,
+    /// `sum_e 1/2 e^T K_T e + 1/2 EA l eps^2`.
+    pub strain: f64,
+}
+
+impl Energies {
+    /// The energy of one kind.
+    pub fn get(&self, kind: EnergyKind) -> f64 {
+        match kind {
+            EnergyKind::Kinetic => self.kinetic,
+            EnergyKind::Potential => self.potential,
+            EnergyKind::Strain => self.strain,
+            EnergyKind::Total => self.kinetic + self.potential + self.strain,
+        }
+    }
 }
 
 /// The whole validated model.
@@ -94,6 +126,29 @@ impl Model {
     /// convergence test is relative to it, so it behaves alike at every scale.
     pub fn characteristic_length(&self) -> f64 {
         self.beams.iter().map(Beam::length).fold(0.0, f64::max)
+    }
+
+    /// Energies of the physical state `(q, q')`.
+    pub fn energies(&self, q: &[f64], v: &[f64]) -> Energies {
+        let mut e = Energies::default();
+        for b in &self.beams {
+            let (m, k) = (b.element.mass(), b.element.bending_stiffness());
+            for el in 0..b.elements {
+                let d = b.node_dof(el);
+                let x = beam::Vec8::from_column_slice(&q[d..d + 8]);
+                let u = beam::Vec8::from_column_slice(&v[d..d + 8]);
+                e.kinetic += 0.5 * u.dot(&(m * u));
+                e.strain += b.element.strain_energy(&x, &k);
+            }
+        }
+        if let Some(f) = &self.external_force {
+            e.potential = -f
+                .iter()
+                .zip(q.iter().zip(&self.q0))
+                .map(|(f, (q, q0))| f * (q - q0))
+                .sum::<f64>();
+        }
+        e
     }
 
     /// The first beam (by name): the reference body of the paper's scales.

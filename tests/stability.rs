@@ -1,0 +1,257 @@
+//! Stability on stiff and extreme cases. Each case states its expected
+//! outcome: it completes with bounded energy and joint drift, or it stops
+//! with a clear error naming time, step and body; none hangs, none returns
+//! NaN. The README's stability table lists the same cases.
+
+use flexmb::scene::{BodyDef, EnergyKind, HhtDef, NewmarkDef, ScalesDef, Scene, SensorDef};
+use flexmb::{Error, samples, simulation};
+
+fn set_modulus(scene: &mut Scene, e: f64) {
+    for b in scene.bodies.values_mut() {
+        let BodyDef::AncfBeam { youngs_modulus, .. } = b;
+        *youngs_modulus = e;
+    }
+}
+
+fn with_energies(mut scene: Scene) -> Scene {
+    for (name, kind) in [
+        ("kinetic", EnergyKind::Kinetic),
+        ("potential", EnergyKind::Potential),
+        ("strain", EnergyKind::Strain),
+        ("total", EnergyKind::Total),
+    ] {
+        scene.sensors.insert(name.into(), SensorDef::Energy(kind));
+    }
+    scene
+}
+
+fn tip_mean_y(run: &simulation::Run) -> f64 {
+    let tip = run.trajectory.sensor("tip").unwrap();
+    tip.iter().map(|p| p[1]).sum::<f64>() / tip.len() as f64
+}
+
+fn assert_finite(run: &simulation::Run) {
+    assert!(
+        run.trajectory
+            .positions
+            .iter()
+            .flatten()
+            .flatten()
+            .all(|x| x.is_finite())
+    );
+    assert!(
+        run.trajectory
+            .values
+            .iter()
+            .flatten()
+            .all(|x| x.is_finite())
+    );
+}
+
+#[test]
+fn very_stiff_cantilever_runs_and_sags_a_hundredth() {
+    // E = 1.93e13 Pa (100x steel): axial frequencies ~1e6 rad/s, omega h ~ 1e3.
+    // Expected: runs; mean tip within the mean-vs-static bound of q L^4 / (8 E I).
+    let mut s = samples::cantilever(10);
+    set_modulus(&mut s, 1.93e13);
+    let run = simulation::run(&s).unwrap();
+    assert_finite(&run);
+    let exact = samples::cantilever_exact_tip() / 100.0;
+    // First bending frequency 10x the steel one: bound 2|y_s| / (omega T).
+    let omega = 10.0 * 86.19;
+    assert!((tip_mean_y(&run) - exact).abs() < 2.0 * exact.abs() / (omega * 2.0));
+}
+
+#[test]
+fn thousand_element_cantilever_runs() {
+    // n = 1000, 4008 unknowns: element length 1 mm, EA / l = 6e10 N/m.
+    // Expected: runs; mean tip within the mean-vs-static bound.
+    let run = simulation::run(&samples::cantilever(1000)).unwrap();
+    assert_finite(&run);
+    let exact = samples::cantilever_exact_tip();
+    assert!((tip_mean_y(&run) - exact).abs() < 2.0 * exact.abs() / (86.19 * 2.0));
+    assert_eq!(run.stats.symbolic_analyses, 1);
+}
+
+#[test]
+fn large_step_on_the_steel_cantilever_runs() {
+    // h = 0.02 s: omega_1 h = 1.7, every higher mode far beyond 1.
+    // Expected: runs (modified Newton falls back to full Newton when its
+    // frozen matrix diverges); the numerical damping settles the tip at the
+    // static deflection.
+    let mut s = samples::cantilever(10);
+    s.solver.step = 0.02;
+    let run = simulation::run(&s).unwrap();
+    assert_finite(&run);
+    let exact = samples::cantilever_exact_tip();
+    let last = run.trajectory.sensor("tip").unwrap().last().unwrap()[1];
+    assert!(((last - exact) / exact).abs() < 1e-3, "{last} vs {exact}");
+}
+
+#[test]
+fn very_soft_pendulum_stops_with_a_strain_error() {
+    // E = 1.93e4 Pa: the rod's own weight would stretch it several times
+    // its length (rho g L / E = 4). Expected: a clear strain-limit error
+    // early in the swing, for coarse and fine meshes alike.
+    for n in [10, 40] {
+        let mut s = samples::pendulum(n);
+        set_modulus(&mut s, 1.93e4);
+        match simulation::run(&s) {
+            Err(Error::StrainLimit { at, body, .. }) => {
+                assert_eq!(body, "beam");
+                assert!(at.time > 0.0 && at.time < 0.5, "{at}");
+            }
+            other => panic!("n = {n}: expected a strain-limit error, got {other:?}"),
+        }
+    }
+}
+
+/// A geometrically similar cantilever scaled by `k` (lengths and section),
+/// with gravity `g`.
+fn scaled_cantilever(k: f64, g: f64, scales: ScalesDef) -> Scene {
+    let mut s = samples::cantilever(10);
+    s.gravity = Some([0.0, -g]);
+    let BodyDef::AncfBeam { end, section, .. } = s.bodies.get_mut("beam").unwrap();
+    *end = [k * samples::LENGTH, 0.0];
+    section.circle = Some(k * samples::DIAMETER);
+    s.solver.scales = scales;
+    s
+}
+
+#[test]
+fn static_tip_matches_closed_form_at_micro_and_large_scale_in_both_paths() {
+    // Micro: L = 1 mm, d = 20 um, steel, g = 9.8: w / L = 2e-6.
+    // Large: L = 100 m, d = 2 m. Under full gravity it would sag 20 m
+    // (w / L = 0.2), outside the small-deflection closed form, so it
+    // carries the load giving the micro beam's w / L (g = 9.8e-5 m/s^2).
+    // Expected: tip = q L^4 / (8 E I) within 1e-6 in both paths, with the
+    // same Newton iteration count at every scale (the convergence test is
+    // relative to the model's length, not an absolute SI number).
+    let (a1, i1) = samples::section_constants();
+    let mut iterations = vec![];
+    for (k, g) in [(1e-3, 9.8), (100.0, 9.8e-5)] {
+        let (a, i) = (a1 * k * k, i1 * k.powi(4));
+        let exact = -samples::DENSITY * a * g * (k * samples::LENGTH).powi(4)
+            / (8.0 * samples::E_CANTILEVER * i);
+        for scales in [ScalesDef::None, ScalesDef::Paper] {
+            let eq = simulation::solve_static(&scaled_cantilever(k, g, scales)).unwrap();
+            let tip = eq.sensor("tip").unwrap()[1];
+            assert!(
+                ((tip - exact) / exact).abs() < 1e-6,
+                "k = {k} {scales:?}: {tip:e} vs {exact:e}"
+            );
+            iterations.push(eq.stats.newton_iterations);
+        }
+    }
+    assert!(
+        iterations.windows(2).all(|w| w[0] == w[1]),
+        "{iterations:?}"
+    );
+}
+
+#[test]
+fn newton_behaves_alike_at_every_scale_in_dynamics() {
+    // The same geometrically similar beam at 1 mm, 1 m and 100 m, its load
+    // set so that w / L is the same: with time in units of its own period,
+    // every scale is the same dimensionless problem. Expected: identical
+    // Newton iteration counts and the same tip history relative to L.
+    let mut reference: Option<(usize, Vec<f64>)> = None;
+    for k in [1e-3, 1.0, 100.0] {
+        // w / L ~ rho g L / E (L / d)^2 stays fixed with g ~ 1 / k; the
+        // bending period scales as L^2 / d ~ k, so the step does too.
+        let mut s = scaled_cantilever(k, 9.8 / k, ScalesDef::None);
+        s.solver.step = 1e-3 * k;
+        s.solver.end_time = 0.2 * k;
+        let run = simulation::run(&s).unwrap();
+        let rel: Vec<f64> = run
+            .trajectory
+            .sensor("tip")
+            .unwrap()
+            .iter()
+            .map(|p| p[1] / k)
+            .collect();
+        match &reference {
+            None => reference = Some((run.stats.newton_iterations, rel)),
+            Some((its, r)) => {
+                assert_eq!(run.stats.newton_iterations, *its, "k = {k}");
+                let diff = r
+                    .iter()
+                    .zip(&rel)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(diff < 1e-12, "k = {k}: relative tip difference {diff:e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn undamped_pendulum_reports_energy_and_the_model_gains_it() {
+    // Trapezoidal Newmark (beta = 1/4, gamma = 1/2) adds no numerical
+    // damping, and the linear stiffness model is not derived from a
+    // potential: its axial force does net work over a swing, so the total
+    // energy drifts. Expected: over the first 2.5 s the energy columns are
+    // written and the drift stays below 5 % of the swing's energy scale
+    // m g L / 2 (measured: 0.44 J of 12.4 J, 3.5 %); run on to 20 s the gained energy stretches the rod past the
+    // strain bound and the run stops with that clear error (not NaN).
+    let mut s = with_energies(samples::pendulum(10));
+    s.solver.newmark = Some(NewmarkDef {
+        beta: 0.25,
+        gamma: 0.5,
+    });
+    s.solver.end_time = 2.5;
+    let run = simulation::run(&s).unwrap();
+    assert_finite(&run);
+    let (a, _) = samples::section_constants();
+    let scale = samples::DENSITY * a * samples::LENGTH * samples::GRAVITY * samples::LENGTH / 2.0;
+    let total = run.trajectory.channel("total").unwrap();
+    let drift = total
+        .iter()
+        .map(|e| (e - total[0]).abs())
+        .fold(0.0, f64::max);
+    assert!(drift < 0.05 * scale, "drift {drift} J of {scale} J");
+    // Energy really moves between its forms: the swing converts m g L / 2.
+    let kinetic = run.trajectory.channel("kinetic").unwrap();
+    assert!(kinetic.iter().cloned().fold(0.0, f64::max) > 0.8 * scale);
+    s.solver.end_time = 20.0;
+    match simulation::run(&s) {
+        Err(Error::StrainLimit { at, .. }) => assert!(at.time > 2.5 && at.time < 20.0, "{at}"),
+        other => panic!("expected the strain bound to stop the undamped run, got {other:?}"),
+    }
+}
+
+#[test]
+fn lightly_damped_hht_pendulum_runs_20_s_with_bounded_energy() {
+    // HHT-alpha = -0.05 (second order, slight high-frequency damping),
+    // n = 30. Expected: runs 20 s; the energy only decreases (by the
+    // integrator's damping of the axial vibrations), no growth above its
+    // initial value beyond 1 % of m g L / 2.
+    let mut s = with_energies(samples::pendulum(30));
+    s.solver.hht = Some(HhtDef { alpha: -0.05 });
+    s.solver.end_time = 20.0;
+    let run = simulation::run(&s).unwrap();
+    assert_finite(&run);
+    let (a, _) = samples::section_constants();
+    let scale = samples::DENSITY * a * samples::LENGTH * samples::GRAVITY * samples::LENGTH / 2.0;
+    let total = run.trajectory.channel("total").unwrap();
+    assert!(total.iter().all(|e| *e < total[0] + 0.01 * scale));
+    assert!(run.max_constraint_violation < 1e-9);
+}
+
+#[test]
+fn damped_pendulum_runs_100_s_without_joint_drift() {
+    // 100 000 steps. Expected: the pin holds to 1e-9 m throughout; the
+    // damped pendulum settles hanging below the pivot.
+    let mut s = samples::pendulum(10);
+    s.solver.end_time = 100.0;
+    let run = simulation::run(&s).unwrap();
+    assert_finite(&run);
+    assert!(
+        run.max_constraint_violation < 1e-9,
+        "{:e}",
+        run.max_constraint_violation
+    );
+    let tip = run.trajectory.sensor("tip").unwrap();
+    let last = tip.last().unwrap();
+    assert!(last[1] < -0.98, "{last:?}");
+}
