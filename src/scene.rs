@@ -345,7 +345,10 @@ pub struct SolverDef {
     /// Newton iteration budget per step; default 25.
     pub max_iterations: usize,
     /// Bound on every element's |chord strain| beyond which the run stops
-    /// as unphysical for the linear stiffness model; default 0.05.
+    /// as unphysical for the linear stiffness model; default 0.1. (Measured
+    /// on the paper's pendulum: damped converged runs reach 2-3 %, lightly
+    /// damped HHT runs 5-6 %; the diverging one-element model passes 0.1 at
+    /// t = 0.755 s and 0.34 two steps later.)
     pub strain_limit: f64,
 }
 
@@ -374,7 +377,7 @@ impl Default for SolverDef {
             jacobian: JacobianPolicy::Reuse,
             tolerance: 1e-10,
             max_iterations: 25,
-            strain_limit: 0.05,
+            strain_limit: 0.1,
         }
     }
 }

@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::integrator::{self, Newton, Stats};
+use crate::integrator::{self, Newton, NewtonOptions, Stats};
 use crate::model::{Model, SensorKind};
 use crate::output::{Recorder, RunReport, StaticReport, Trajectory};
 use crate::scaling::Scales;
@@ -130,9 +130,13 @@ impl Simulation {
                 ),
             ));
         }
-        let (tol, iters) = (model.solver.tolerance, model.solver.max_iterations);
+        let options = NewtonOptions {
+            tolerance: model.solver.tolerance,
+            max_iterations: model.solver.max_iterations,
+            jacobian: model.solver.jacobian,
+        };
         let system = System::new(model, scales);
-        let newton = Newton::new(&system, tol, iters, system.model().solver.jacobian)?;
+        let newton = Newton::new(&system, options)?;
         Ok(Self { system, newton })
     }
 

@@ -43,8 +43,6 @@ pub struct System {
     bending_vals: Vec<f64>,
     /// The constant `Phi_q` and `Phi_q^T` blocks on the pattern.
     constraint_vals: Vec<f64>,
-    /// `K_T` of each beam's (uniform) element.
-    bending: Vec<Mat8>,
     elements: Vec<ElementSlot>,
     /// Per pattern slot, the factor of the scaling congruence (empty when dimensional).
     slot_scale: Vec<f64>,
@@ -132,7 +130,6 @@ impl System {
             mass_vals,
             bending_vals,
             constraint_vals,
-            bending,
             elements,
             slot_scale,
             weights,
@@ -240,11 +237,11 @@ impl Dae for System {
         self.unscale_rates(a, lambda);
         let nq = self.n_q();
         r.fill(0.0);
-        self.pattern.mul_add(&self.mass_vals, &self.a, r);
         for e in &self.elements {
             let el = &self.model.beams[e.beam].element;
             let x = Self::element_coordinates(&self.q, e.dof);
-            let f = self.bending[e.beam] * x + el.axial_force(&el.axial_state(&x));
+            let acc = Self::element_coordinates(&self.a, e.dof);
+            let (f, _) = el.force(&x, &acc);
             for i in 0..8 {
                 r[e.dof + i] += f[i];
             }

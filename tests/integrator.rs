@@ -3,7 +3,7 @@
 //! linear oscillator, and Newton's matrix policies agreeing.
 
 use flexmb::error::Violation;
-use flexmb::integrator::{Dae, JacobianPolicy, Method, Newton, integrate};
+use flexmb::integrator::{Dae, JacobianPolicy, Method, Newton, NewtonOptions, integrate};
 use flexmb::linalg::Pattern;
 
 /// `m x'' + k x = 0`, `x(0) = 1`, `x'(0) = 0`: `x = cos(omega t)`.
@@ -61,7 +61,12 @@ impl Dae for Oscillator {
 fn error_at_one(method: Method, h: f64) -> f64 {
     let mut dae = Oscillator::new(2.0, 2.0 * 39.0);
     let omega = 39.0_f64.sqrt();
-    let mut newton = Newton::new(&dae, 1e-13, 10, JacobianPolicy::Reuse).unwrap();
+    let options = NewtonOptions {
+        tolerance: 1e-13,
+        max_iterations: 10,
+        jacobian: JacobianPolicy::Reuse,
+    };
+    let mut newton = Newton::new(&dae, options).unwrap();
     let steps = (1.0 / h).round() as usize;
     let mut last = 0.0;
     integrate(&mut dae, &mut newton, method, &[1.0], h, steps, |s| {

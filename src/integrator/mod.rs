@@ -13,7 +13,7 @@ mod newton;
 mod statics;
 
 pub use newmark::{Method, State, integrate};
-pub use newton::{JacobianPolicy, Newton, Stats};
+pub use newton::{JacobianPolicy, Newton, NewtonOptions, Stats};
 pub use statics::solve_static;
 
 use crate::error::Violation;

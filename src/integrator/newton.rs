@@ -109,15 +109,25 @@ impl From<LuFailure> for Failure {
     }
 }
 
+/// Newton's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOptions {
+    /// Tolerance on the weighted increment `max_i |w_i dq_i|`.
+    pub tolerance: f64,
+    /// Iteration budget per solve.
+    pub max_iterations: usize,
+    /// When the matrix is refreshed.
+    pub jacobian: JacobianPolicy,
+}
+
 impl Newton {
-    /// Buffers and symbolic LU analysis for `dae`; tolerance on the weighted
-    /// increment `max_i |w_i dq_i|` and iteration budget per solve.
-    pub fn new(
-        dae: &impl Dae,
-        tolerance: f64,
-        max_iterations: usize,
-        policy: JacobianPolicy,
-    ) -> Result<Self, Error> {
+    /// Buffers and the symbolic LU analysis for `dae`.
+    pub fn new(dae: &impl Dae, options: NewtonOptions) -> Result<Self, Error> {
+        let NewtonOptions {
+            tolerance,
+            max_iterations,
+            jacobian: policy,
+        } = options;
         let p = dae.pattern();
         let (nq, n) = (dae.n_q(), p.n());
         let lu = SparseLu::new(p).map_err(|e| Error::Singular {

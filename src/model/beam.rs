@@ -15,6 +15,8 @@ use nalgebra::{SMatrix, SVector};
 pub type Mat8 = SMatrix<f64, 8, 8>;
 /// 8-vector of element coordinates or forces.
 pub type Vec8 = SVector<f64, 8>;
+/// 4x4 scalar matrix acting on both directions alike (`kron(m, I2)`).
+pub type Mat4 = SMatrix<f64, 4, 4>;
 
 /// `m_ij = int_0^1 s_i s_j dxi` (hat coordinates).
 pub const MASS_4: [[f64; 4]; 4] = [
@@ -73,17 +75,37 @@ pub fn shape_d2(xi: f64) -> [f64; 4] {
     ]
 }
 
-/// `kron(a, I2)` scaled by `c`, mapped to dimensional coordinates:
-/// `c * H kron(a, I2) H` with `H = diag(1, 1, l, l, 1, 1, l, l)`.
-fn expand(a: &[[f64; 4]; 4], c: f64, l: f64) -> Mat8 {
+/// `c H4 a H4` with `H4 = diag(1, l, 1, l)`: the 4x4 factor of
+/// `c H kron(a, I2) H` in dimensional coordinates.
+fn scaled4(a: &[[f64; 4]; 4], c: f64, l: f64) -> Mat4 {
     let h = [1.0, l, 1.0, l];
-    let mut out = Mat8::zeros();
-    for i in 0..4 {
-        for j in 0..4 {
-            let v = c * a[i][j] * h[i] * h[j];
-            out[(2 * i, 2 * j)] = v;
-            out[(2 * i + 1, 2 * j + 1)] = v;
+    Mat4::from_fn(|i, j| c * a[i][j] * h[i] * h[j])
+}
+
+/// `kron(m, I2)` as an 8x8 matrix.
+fn kron8(m: &Mat4) -> Mat8 {
+    Mat8::from_fn(|i, j| {
+        if i % 2 == j % 2 {
+            m[(i / 2, j / 2)]
+        } else {
+            0.0
         }
+    })
+}
+
+/// `kron(m, I2) e`: the 4x4 factor applied to the x and the y components
+/// (32 multiply-adds instead of 64).
+#[inline]
+fn kron_apply(m: &Mat4, e: &Vec8) -> Vec8 {
+    let mut out = Vec8::zeros();
+    for i in 0..4 {
+        let (mut x, mut y) = (0.0, 0.0);
+        for j in 0..4 {
+            x += m[(i, j)] * e[2 * j];
+            y += m[(i, j)] * e[2 * j + 1];
+        }
+        out[2 * i] = x;
+        out[2 * i + 1] = y;
     }
     out
 }
@@ -99,9 +121,10 @@ pub struct AncfElement {
     pub ea: f64,
     /// Bending rigidity `E I` (N m^2).
     pub ei: f64,
-    /// `kron(k, I2)` in dimensional coordinates, `H kron(k, I2) H` (m^2 on
-    /// slope-slope entries): kept because the axial force uses it each call.
-    axial: Mat8,
+    /// 4x4 factors of `M`, `K_T` and `H kron(k, I2) H` (dimensional).
+    mass4: Mat4,
+    bending4: Mat4,
+    axial4: Mat4,
 }
 
 /// Axial force of one element and the chord strain it was computed from.
@@ -126,20 +149,21 @@ impl AncfElement {
             rho_a,
             ea,
             ei,
-            axial: expand(&AXIAL_4, 1.0, length),
+            mass4: scaled4(&MASS_4, rho_a * length, length),
+            bending4: scaled4(&BENDING_4, ei / length.powi(3), length),
+            axial4: scaled4(&AXIAL_4, 1.0, length),
         }
     }
 
     /// Consistent mass matrix `M = rho A l H kron(m, I2) H` (kg, kg m, kg m^2).
     pub fn mass(&self) -> Mat8 {
-        expand(&MASS_4, self.rho_a * self.length, self.length)
+        kron8(&self.mass4)
     }
 
     /// Constant transverse stiffness `K_T = EI / l^3 H kron(b, I2) H`
     /// (paper eq. 43).
     pub fn bending_stiffness(&self) -> Mat8 {
-        let l = self.length;
-        expand(&BENDING_4, self.ei / (l * l * l), l)
+        kron8(&self.bending4)
     }
 
     /// Generalised gravity force `F = rho A l H int S_hat^T g dxi` for a
@@ -158,7 +182,7 @@ impl AncfElement {
             strain: (d - self.length) / self.length,
             chord,
             chord_length: d,
-            ke: self.axial * e,
+            ke: kron_apply(&self.axial4, e),
         }
     }
 
@@ -166,6 +190,18 @@ impl AncfElement {
     /// `Q_L = (EA / l) eps H kron(k, I2) H e` (N, N m).
     pub fn axial_force(&self, s: &AxialState) -> Vec8 {
         s.ke * (self.ea / self.length * s.strain)
+    }
+
+    /// Inertial and internal force `M a + K_T e + Q_L(e)` of the element at
+    /// coordinates `e` and accelerations `a`, with the state's chord strain.
+    pub fn force(&self, e: &Vec8, a: &Vec8) -> (Vec8, f64) {
+        let chord = [e[4] - e[0], e[5] - e[1]];
+        let strain = (chord[0].hypot(chord[1]) - self.length) / self.length;
+        let stiffness = self.bending4 + self.axial4 * (self.ea / self.length * strain);
+        (
+            kron_apply(&self.mass4, a) + kron_apply(&stiffness, e),
+            strain,
+        )
     }
 
     /// Elastic energy `1/2 e^T K_T e + 1/2 EA l eps^2` (J), given `K_T`
@@ -181,7 +217,7 @@ impl AncfElement {
     /// `d eps/d r(l) = -d eps/d r(0) = (r(l) - r(0)) / (d l)`.
     pub fn axial_tangent(&self, s: &AxialState) -> Mat8 {
         let c = self.ea / self.length;
-        let mut t = self.axial * (c * s.strain);
+        let mut t = kron8(&self.axial4) * (c * s.strain);
         let g = 1.0 / (s.chord_length * self.length);
         let de = [
             -s.chord[0] * g,
