@@ -133,9 +133,12 @@ pub struct Recorder {
     energies: Vec<EnergyKind>,
     /// The model, kept only when energies are recorded.
     model: Option<Model>,
-    /// Physical state buffers for the energies (empty without them).
-    q: Vec<f64>,
+    /// Physical displacement and velocity buffers for the energies (empty
+    /// without them).
+    u: Vec<f64>,
     v: Vec<f64>,
+    /// Reference configuration: position = `q0 + d u*`.
+    q0: Vec<f64>,
     d: Vec<f64>,
     time: f64,
     position_rows: Vec<ConstraintRow>,
@@ -164,8 +167,9 @@ impl Recorder {
             dofs,
             model: (!energies.is_empty()).then(|| model.clone()),
             energies,
-            q: vec![0.0; n],
+            u: vec![0.0; n],
             v: vec![0.0; n],
+            q0: model.q0.clone(),
             d: scaling.d.clone(),
             time: scaling.scales.time,
             position_rows: model
@@ -178,30 +182,28 @@ impl Recorder {
         }
     }
 
-    /// Records the scaled state `(q, q')` at scaled time `t`.
-    pub fn record(&mut self, t: f64, q: &[f64], v: &[f64]) {
+    /// Records the scaled state at scaled time `t`: displacements `u` from
+    /// the reference configuration and velocities `v`.
+    pub fn record(&mut self, t: f64, u: &[f64], v: &[f64]) {
         self.trajectory.times.push(t * self.time);
-        for (p, &d) in self.trajectory.positions.iter_mut().zip(&self.dofs) {
-            p.push([q[d] * self.d[d], q[d + 1] * self.d[d + 1]]);
+        let (q0, d) = (&self.q0, &self.d);
+        let position = |i: usize| q0[i] + u[i] * d[i];
+        for (p, &k) in self.trajectory.positions.iter_mut().zip(&self.dofs) {
+            p.push([position(k), position(k + 1)]);
+        }
+        for r in &self.position_rows {
+            let phi = r.terms.iter().map(|&(i, c)| c * position(i)).sum::<f64>() - r.target;
+            self.max_violation = self.max_violation.max(phi.abs());
         }
         if let Some(model) = &self.model {
-            for i in 0..self.q.len() {
-                self.q[i] = q[i] * self.d[i];
+            for i in 0..self.u.len() {
+                self.u[i] = u[i] * self.d[i];
                 self.v[i] = v[i] * self.d[i] / self.time;
             }
-            let e = model.energies(&self.q, &self.v);
+            let e = model.energies(&self.u, &self.v);
             for (c, &k) in self.trajectory.values.iter_mut().zip(&self.energies) {
                 c.push(e.get(k));
             }
-        }
-        for r in &self.position_rows {
-            let phi = r
-                .terms
-                .iter()
-                .map(|&(i, c)| c * q[i] * self.d[i])
-                .sum::<f64>()
-                - r.target;
-            self.max_violation = self.max_violation.max(phi.abs());
         }
     }
 

@@ -188,10 +188,11 @@ impl Simulation {
         let (q, _lambda, stats) =
             integrator::solve_static(&mut self.system, &mut self.newton, &q0)?;
         let d = &self.system.scaling().d;
-        let q: Vec<f64> = q.iter().zip(d).map(|(x, d)| x * d).collect();
         let model = self.system.model();
+        let u: Vec<f64> = q.iter().zip(d).map(|(x, d)| x * d).collect();
+        let q: Vec<f64> = u.iter().zip(&model.q0).map(|(u, q0)| q0 + u).collect();
         let (mut sensors, mut energies) = (vec![], vec![]);
-        let e = model.energies(&q, &vec![0.0; q.len()]);
+        let e = model.energies(&u, &vec![0.0; u.len()]);
         for s in &model.sensors {
             match s.kind {
                 SensorKind::Position(d) => sensors.push((s.name.clone(), [q[d], q[d + 1]])),

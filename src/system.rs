@@ -1,6 +1,13 @@
 //! The assembled system the integrator sees: the physical model behind the
 //! scaling layer, on a fixed sparse pattern.
 //!
+//! Its coordinates are the *displacements* `u = q - q0` from the straight
+//! reference configuration `q0`, not the absolute nodal coordinates: the
+//! element forces then take every difference between small numbers (see
+//! [`Deformation`]), which keeps the residual exact to round-off of the
+//! deformation on meshes of thousands of elements. The equations are those
+//! of `q = q0 + u`:
+//!
 //! Physical residual and iteration matrix (SI):
 //!
 //! ```text
@@ -19,8 +26,8 @@
 use crate::error::Violation;
 use crate::integrator::Dae;
 use crate::linalg::Pattern;
-use crate::model::beam::Vec8;
-use crate::model::{Model, beam::Mat8};
+use crate::model::Model;
+use crate::model::beam::{Deformation, Mat8, Vec8};
 use crate::scaling::{Scales, Scaling};
 
 /// One element's place in the global system.
@@ -43,13 +50,15 @@ pub struct System {
     bending_vals: Vec<f64>,
     /// The constant `Phi_q` and `Phi_q^T` blocks on the pattern.
     constraint_vals: Vec<f64>,
+    /// `Phi(q0)` of each constraint row (zero to round-off for valid scenes).
+    phi0: Vec<f64>,
     elements: Vec<ElementSlot>,
     /// Per pattern slot, the factor of the scaling congruence (empty when dimensional).
     slot_scale: Vec<f64>,
     weights: Vec<f64>,
     /// Largest |chord strain| of any element over the checked states.
     max_strain: f64,
-    /// Physical work buffers.
+    /// Physical work buffers (`q` holds displacements).
     q: Vec<f64>,
     a: Vec<f64>,
     lambda: Vec<f64>,
@@ -130,6 +139,7 @@ impl System {
             mass_vals,
             bending_vals,
             constraint_vals,
+            phi0: model.rows.iter().map(|r| r.residual(&model.q0)).collect(),
             elements,
             slot_scale,
             weights,
@@ -174,14 +184,20 @@ impl System {
         &self.scaling
     }
 
-    /// Initial coordinates in the system's (scaled) units.
+    /// Initial coordinates in the system's (scaled) units: the reference
+    /// configuration, zero displacement.
     pub fn initial_coordinates(&self) -> Vec<f64> {
-        self.model
-            .q0
-            .iter()
-            .zip(&self.scaling.d)
-            .map(|(q, d)| q / d)
-            .collect()
+        vec![0.0; self.model.n_q()]
+    }
+
+    /// Deformation of element `e` from the physical displacements `u`.
+    fn deformation(&self, u: &[f64], beam: usize, dof: usize) -> Deformation {
+        let b = &self.model.beams[beam];
+        Deformation::of_displacement(
+            &Vec8::from_column_slice(&u[dof..dof + 8]),
+            b.element.length,
+            b.direction,
+        )
     }
 
     /// Loads scaled coordinates into the physical buffer.
@@ -200,10 +216,6 @@ impl System {
         for (r, l) in lambda.iter().enumerate() {
             self.lambda[r] = l * self.scaling.lambda_factor(r);
         }
-    }
-
-    fn element_coordinates(q: &[f64], dof: usize) -> Vec8 {
-        Vec8::from_column_slice(&q[dof..dof + 8])
     }
 }
 
@@ -239,9 +251,9 @@ impl Dae for System {
         r.fill(0.0);
         for e in &self.elements {
             let el = &self.model.beams[e.beam].element;
-            let x = Self::element_coordinates(&self.q, e.dof);
-            let acc = Self::element_coordinates(&self.a, e.dof);
-            let (f, _) = el.force(&x, &acc);
+            let d = self.deformation(&self.q, e.beam, e.dof);
+            let acc = Vec8::from_column_slice(&self.a[e.dof..e.dof + 8]);
+            let (f, _) = el.force(&d, &acc);
             for i in 0..8 {
                 r[e.dof + i] += f[i];
             }
@@ -255,7 +267,8 @@ impl Dae for System {
             for &(d, c) in &row.terms {
                 r[d] += c * self.lambda[k];
             }
-            r[nq + k] = row.residual(&self.q);
+            // Phi(q0 + u) = Phi(q0) + Phi_q u: the rows are linear.
+            r[nq + k] = self.phi0[k] + row.terms.iter().map(|&(d, c)| c * self.q[d]).sum::<f64>();
         }
         if !self.slot_scale.is_empty() {
             let lf = self.scaling.scales.length * self.scaling.scales.force;
@@ -288,8 +301,8 @@ impl Dae for System {
         if c_stiff != 0.0 {
             for e in &self.elements {
                 let el = &self.model.beams[e.beam].element;
-                let x = Self::element_coordinates(&self.q, e.dof);
-                let t = el.axial_tangent(&el.axial_state(&x));
+                let d = self.deformation(&self.q, e.beam, e.dof);
+                let t = el.axial_tangent(&el.axial_state(&d));
                 for (k, &s) in e.slots.iter().enumerate() {
                     vals[s] += c_stiff * t[(k / 8, k % 8)];
                 }
@@ -307,11 +320,11 @@ impl Dae for System {
             });
         }
         let limit = self.model.solver.strain_limit;
+        self.unscale_coordinates(q);
         for (bi, b) in self.model.beams.iter().enumerate() {
             for k in 0..b.elements {
-                let dof = b.node_dof(k);
-                let x = Vec8::from_fn(|i, _| q[dof + i] * self.scaling.d[dof + i]);
-                let strain = b.element.axial_state(&x).strain;
+                let d = self.deformation(&self.q, bi, b.node_dof(k));
+                let strain = b.element.axial_state(&d).strain;
                 self.max_strain = self.max_strain.max(strain.abs());
                 if strain.is_nan() || strain.abs() > limit {
                     return Err(Violation::Strain {

@@ -3,7 +3,7 @@
 //! finite differences.
 
 use approx::assert_relative_eq;
-use flexmb::model::beam::{AncfElement, Mat8, Vec8};
+use flexmb::model::beam::{AncfElement, Deformation, Mat8, Vec8};
 
 // Cross-check data: one element of the linear stiffness model in SI,
 // dimensional coordinates, from an independent numpy implementation
@@ -215,11 +215,13 @@ fn state() -> Vec8 {
 }
 
 fn internal_force(el: &AncfElement, e: &Vec8) -> Vec8 {
-    el.bending_stiffness() * e + el.axial_force(&el.axial_state(e))
+    el.force(&Deformation::of_coordinates(e, LENGTH), &Vec8::zeros())
+        .0
 }
 
 fn internal_tangent(el: &AncfElement, e: &Vec8) -> Mat8 {
-    el.bending_stiffness() + el.axial_tangent(&el.axial_state(e))
+    el.bending_stiffness()
+        + el.axial_tangent(&el.axial_state(&Deformation::of_coordinates(e, LENGTH)))
 }
 
 fn mat8(rows: &[[f64; 8]; 8]) -> Mat8 {
@@ -250,7 +252,7 @@ fn gravity_force_matches_independent_implementation() {
 
 #[test]
 fn chord_strain_matches_independent_implementation() {
-    let s = element().axial_state(&state());
+    let s = element().axial_state(&Deformation::of_coordinates(&state(), LENGTH));
     assert_relative_eq!(s.strain, CHORD_STRAIN, max_relative = 1e-12);
 }
 
@@ -328,6 +330,44 @@ fn internal_tangent_matches_central_differences_at_several_states() {
         let fd = central_difference(|x| internal_force(&el, x), &e, 1e-7);
         assert_close(&fd, &analytic, 1e-6, &format!("state {e}"));
     }
+}
+
+#[test]
+fn displacement_and_absolute_forms_agree() {
+    // The same state written as absolute coordinates and as a displacement
+    // from the straight reference along +x gives the same forces.
+    let el = element();
+    let reference = Vec8::from_column_slice(&[0.0, 0.0, 1.0, 0.0, LENGTH, 0.0, 1.0, 0.0]);
+    let u = state() - reference;
+    let a = Vec8::from_column_slice(&[0.1, -0.2, 0.3, 0.0, -0.1, 0.05, 0.0, 0.2]);
+    let (fa, sa) = el.force(&Deformation::of_coordinates(&state(), LENGTH), &a);
+    let (fd, sd) = el.force(&Deformation::of_displacement(&u, LENGTH, [1.0, 0.0]), &a);
+    assert_relative_eq!(sa, sd, max_relative = 1e-12);
+    assert_relative_eq!(fa, fd, epsilon = 1e-9 * fa.amax());
+}
+
+#[test]
+fn displacement_form_keeps_fine_mesh_forces_exact() {
+    // A 0.1 mm element 0.7 m from the origin, bent by a 1e-9 slope change:
+    // the bending force from displacements matches the closed form
+    // K_T u; from absolute coordinates the chord's 1e-16 m of round-off
+    // dominates it.
+    let l = 1e-4;
+    let el = AncfElement::new(l, DENSITY * AREA, YOUNGS * AREA, YOUNGS * SECOND_MOMENT);
+    let u = Vec8::from_column_slice(&[0.0, 0.0, 0.0, 1e-9, 0.0, 0.0, 0.0, -1e-9]);
+    let exact = el.bending_stiffness() * u;
+    let (fd, _) = el.force(
+        &Deformation::of_displacement(&u, l, [1.0, 0.0]),
+        &Vec8::zeros(),
+    );
+    assert_relative_eq!(fd, exact, epsilon = 1e-10 * exact.amax());
+    let start = 0.7;
+    let absolute = Vec8::from_column_slice(&[start, 0.0, 1.0, 1e-9, start + l, 0.0, 1.0, -1e-9]);
+    let (fa, _) = el.force(&Deformation::of_coordinates(&absolute, l), &Vec8::zeros());
+    assert!(
+        (fa - exact).amax() > 1e-3 * exact.amax(),
+        "absolute form unexpectedly exact"
+    );
 }
 
 #[test]

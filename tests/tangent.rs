@@ -44,11 +44,12 @@ fn check(scene: &Scene, scales_def: ScalesDef, c_mass: f64) {
     let mut sys = System::new(model, scales);
     let (nq, n) = (sys.n_q(), sys.pattern().n());
     let q0 = sys.initial_coordinates();
-    // A deformed state (a few per cent of the scaled coordinates' size) and
-    // non-zero multipliers.
+    // A deformed state: displacements of a few per cent of the beam length
+    // (slopes: of its element length), and non-zero multipliers.
+    let w = sys.increment_weights().to_vec();
     let mut x: Vec<f64> = q0.clone();
     for (i, xi) in x.iter_mut().enumerate() {
-        *xi += 0.03 * xi.abs().max(1e-3) * ((i as f64 * 1.7).sin());
+        *xi += 0.03 * (i as f64 * 1.7).sin() / w[i];
     }
     x.extend((0..n - nq).map(|k| 0.5 + k as f64));
     let analytic = dense_matrix(&mut sys, &x[..nq], &x[nq..], c_mass);
@@ -61,7 +62,7 @@ fn check(scene: &Scene, scales_def: ScalesDef, c_mass: f64) {
         .collect();
     for j in 0..n {
         // Step relative to the coordinate's size; multipliers enter linearly.
-        let h = 1e-6 * x[j].abs().max(1e-3);
+        let h = 1e-6 * x[j].abs().max(1e-3 / w.get(j).copied().unwrap_or(1.0));
         let (mut p, mut m) = (x.clone(), x.clone());
         p[j] += h;
         m[j] -= h;

@@ -34,7 +34,7 @@ pub enum JacobianPolicy {
     /// Full Newton: assemble and factorise at every iteration.
     Full,
     /// Modified Newton: keep the factorisation across iterations and steps
-    /// while the observed contraction rate stays below [`THETA_REFRESH`];
+    /// while the observed contraction rate stays below `THETA_REFRESH` (0.1);
     /// refresh when it degrades; when a solve fails, redo it from the
     /// predictor with full Newton.
     #[default]

@@ -110,6 +110,66 @@ fn kron_apply(m: &Mat4, e: &Vec8) -> Vec8 {
     out
 }
 
+/// What an element's elastic forces depend on, kept in differences so that
+/// their round-off scales with the element's deformation and size, not
+/// with its absolute position. (On fine meshes `EI / l^3 ~ 1e15 N/m`:
+/// a chord taken from metre-sized absolute positions carries 1e-16 m of
+/// round-off, which the bending stiffness turns into newtons of residual
+/// noise, more than the element's weight.)
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Deformation {
+    /// Chord `r(l) - r(0)` (m).
+    pub chord: [f64; 2],
+    /// Slopes `r'(0)`, `r'(l)`.
+    pub slopes: [[f64; 2]; 2],
+    /// Slopes minus the chord direction `chord / l`: zero for every straight
+    /// configuration, the only part of `e` that `K_T` sees.
+    pub bend: [[f64; 2]; 2],
+}
+
+impl Deformation {
+    /// From absolute element coordinates `e` of an element of length `l`.
+    pub fn of_coordinates(e: &Vec8, l: f64) -> Self {
+        let chord = [e[4] - e[0], e[5] - e[1]];
+        let slopes = [[e[2], e[3]], [e[6], e[7]]];
+        Self {
+            chord,
+            slopes,
+            bend: slopes.map(|s| [s[0] - chord[0] / l, s[1] - chord[1] / l]),
+        }
+    }
+
+    /// From displacements `u` (same layout as `e`) about the straight
+    /// reference of length `l` along the unit vector `direction`, whose own
+    /// bending measure is zero: every difference is taken between small
+    /// numbers.
+    pub fn of_displacement(u: &Vec8, l: f64, direction: [f64; 2]) -> Self {
+        let du = [u[4] - u[0], u[5] - u[1]];
+        let [dx, dy] = direction;
+        Self {
+            chord: [l * dx + du[0], l * dy + du[1]],
+            slopes: [[dx + u[2], dy + u[3]], [dx + u[6], dy + u[7]]],
+            bend: [
+                [u[2] - du[0] / l, u[3] - du[1] / l],
+                [u[6] - du[0] / l, u[7] - du[1] / l],
+            ],
+        }
+    }
+
+    /// `e` minus its straight part: what `K_T` acts on.
+    fn bending_vector(&self) -> Vec8 {
+        let [b0, b1] = self.bend;
+        Vec8::from_column_slice(&[0.0, 0.0, b0[0], b0[1], 0.0, 0.0, b1[0], b1[1]])
+    }
+
+    /// `e` minus the translation to its first node: `H kron(k, I2) H`
+    /// annihilates translations, so it gives the same `K e`.
+    fn axial_vector(&self) -> Vec8 {
+        let ([s0, s1], c) = (self.slopes, self.chord);
+        Vec8::from_column_slice(&[0.0, 0.0, s0[0], s0[1], c[0], c[1], s1[0], s1[1]])
+    }
+}
+
 /// One ANCF element of a uniform beam: geometry and section constants.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AncfElement {
@@ -174,15 +234,14 @@ impl AncfElement {
         Vec8::from_fn(|i, _| w * c[i / 2] * g[i % 2])
     }
 
-    /// Chord strain and `K e` of state `e`.
-    pub fn axial_state(&self, e: &Vec8) -> AxialState {
-        let chord = [e[4] - e[0], e[5] - e[1]];
-        let d = chord[0].hypot(chord[1]);
+    /// Chord strain and `K e` of a deformation.
+    pub fn axial_state(&self, d: &Deformation) -> AxialState {
+        let len = d.chord[0].hypot(d.chord[1]);
         AxialState {
-            strain: (d - self.length) / self.length,
-            chord,
-            chord_length: d,
-            ke: kron_apply(&self.axial4, e),
+            strain: (len - self.length) / self.length,
+            chord: d.chord,
+            chord_length: len,
+            ke: kron_apply(&self.axial4, &d.axial_vector()),
         }
     }
 
@@ -192,24 +251,26 @@ impl AncfElement {
         s.ke * (self.ea / self.length * s.strain)
     }
 
-    /// Inertial and internal force `M a + K_T e + Q_L(e)` of the element at
-    /// coordinates `e` and accelerations `a`, with the state's chord strain.
-    pub fn force(&self, e: &Vec8, a: &Vec8) -> (Vec8, f64) {
-        let chord = [e[4] - e[0], e[5] - e[1]];
-        let strain = (chord[0].hypot(chord[1]) - self.length) / self.length;
-        let stiffness = self.bending4 + self.axial4 * (self.ea / self.length * strain);
+    /// Inertial and internal force `M a + K_T e + Q_L(e)` (N, N m) of the
+    /// element in deformation `d` with accelerations `a`, and its chord
+    /// strain.
+    pub fn force(&self, d: &Deformation, a: &Vec8) -> (Vec8, f64) {
+        let s = self.axial_state(d);
         (
-            kron_apply(&self.mass4, a) + kron_apply(&stiffness, e),
-            strain,
+            kron_apply(&self.mass4, a)
+                + kron_apply(&self.bending4, &d.bending_vector())
+                + self.axial_force(&s),
+            s.strain,
         )
     }
 
     /// Elastic energy `1/2 e^T K_T e + 1/2 EA l eps^2` (J), given `K_T`
     /// ([`Self::bending_stiffness`]). The linear model's forces are not its
     /// gradient: the axial force uses the frozen-strain form.
-    pub fn strain_energy(&self, e: &Vec8, bending: &Mat8) -> f64 {
-        let eps = self.axial_state(e).strain;
-        0.5 * e.dot(&(bending * e)) + 0.5 * self.ea * self.length * eps * eps
+    pub fn strain_energy(&self, d: &Deformation, bending: &Mat8) -> f64 {
+        let eps = self.axial_state(d).strain;
+        let r = d.bending_vector();
+        0.5 * r.dot(&(bending * r)) + 0.5 * self.ea * self.length * eps * eps
     }
 
     /// Consistent tangent of [`Self::axial_force`]:

@@ -1,6 +1,6 @@
 //! The validated model: bodies with their coordinates, constraint rows,
 //! constant loads and sensors, all resolved to global coordinate indices and
-//! in SI units. Built once from a [`Scene`]; immutable afterwards.
+//! in SI units. Built once from a [`crate::Scene`]; immutable afterwards.
 
 pub mod beam;
 mod build;
@@ -128,25 +128,23 @@ impl Model {
         self.beams.iter().map(Beam::length).fold(0.0, f64::max)
     }
 
-    /// Energies of the physical state `(q, q')`.
-    pub fn energies(&self, q: &[f64], v: &[f64]) -> Energies {
+    /// Energies of the physical state with displacements `u = q - q0` and
+    /// velocities `v`.
+    pub fn energies(&self, u: &[f64], v: &[f64]) -> Energies {
         let mut e = Energies::default();
         for b in &self.beams {
             let (m, k) = (b.element.mass(), b.element.bending_stiffness());
             for el in 0..b.elements {
                 let d = b.node_dof(el);
-                let x = beam::Vec8::from_column_slice(&q[d..d + 8]);
-                let u = beam::Vec8::from_column_slice(&v[d..d + 8]);
-                e.kinetic += 0.5 * u.dot(&(m * u));
-                e.strain += b.element.strain_energy(&x, &k);
+                let x = beam::Vec8::from_column_slice(&u[d..d + 8]);
+                let w = beam::Vec8::from_column_slice(&v[d..d + 8]);
+                e.kinetic += 0.5 * w.dot(&(m * w));
+                let def = beam::Deformation::of_displacement(&x, b.element.length, b.direction);
+                e.strain += b.element.strain_energy(&def, &k);
             }
         }
         if let Some(f) = &self.external_force {
-            e.potential = -f
-                .iter()
-                .zip(q.iter().zip(&self.q0))
-                .map(|(f, (q, q0))| f * (q - q0))
-                .sum::<f64>();
+            e.potential = -f.iter().zip(u).map(|(f, u)| f * u).sum::<f64>();
         }
         e
     }
