@@ -58,6 +58,7 @@ pub mod integrator;
 pub mod linalg;
 pub mod model;
 pub mod output;
+pub mod report;
 pub mod samples;
 pub mod scaling;
 pub mod scene;

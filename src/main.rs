@@ -3,6 +3,7 @@
 //! ```text
 //! flexmb run SCENE.json [--csv FILE] [--json]
 //! flexmb static SCENE.json [--json]
+//! flexmb report [--quick] [--out DIR]
 //! ```
 //!
 //! Exit codes: 0 success, 1 failed or unphysical solution, 2 invalid input
@@ -14,7 +15,8 @@ use flexmb::{Error, Scene, Simulation};
 
 const USAGE: &str = "usage:
   flexmb run SCENE.json [--csv FILE] [--json]   dynamic run; sensor history as CSV, summary as JSON
-  flexmb static SCENE.json [--json]             static equilibrium";
+  flexmb static SCENE.json [--json]             static equilibrium
+  flexmb report [--quick] [--out DIR]           work-precision sweep of the paper's cases into DIR (default report/)";
 
 /// Parsed command line.
 struct Args {
@@ -22,10 +24,17 @@ struct Args {
     scene: String,
     csv: Option<String>,
     json: bool,
+    /// `report`: the quick subset.
+    quick: bool,
+    /// `report`: output folder.
+    out: Option<String>,
 }
 
 fn parse_args(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
     let command = it.next().ok_or("missing command")?;
+    if command == "report" {
+        return parse_report(it);
+    }
     if command != "run" && command != "static" {
         return Err(format!("unknown command '{command}'"));
     }
@@ -34,6 +43,8 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
         scene: String::new(),
         csv: None,
         json: false,
+        quick: false,
+        out: None,
     };
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -52,6 +63,52 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
     Ok(args)
 }
 
+/// `report [--quick] [--out DIR]`.
+fn parse_report(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
+    let mut args = Args {
+        command: "report".into(),
+        scene: String::new(),
+        csv: None,
+        json: false,
+        quick: false,
+        out: None,
+    };
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--quick" => args.quick = true,
+            "--out" => args.out = Some(it.next().ok_or("--out needs a folder name")?),
+            _ if a.starts_with('-') => return Err(format!("unknown option '{a}'")),
+            _ => return Err(format!("unexpected argument '{a}'")),
+        }
+    }
+    Ok(args)
+}
+
+/// Runs the report sweep; prints where it wrote and what it found.
+fn report(args: &Args) -> Result<String, Error> {
+    let opts = flexmb::report::Options {
+        quick: args.quick,
+        out: args.out.as_deref().unwrap_or("report").into(),
+        progress: true,
+    };
+    let summary = flexmb::report::generate(&opts)?;
+    let mut s = format!(
+        "{} report: {} runs ({} failed) in {:.1} s, written to {}\n",
+        if summary.quick { "quick" } else { "full" },
+        summary.runs,
+        summary.failed,
+        summary.wall_time_s,
+        summary.out.display()
+    );
+    for f in &summary.files {
+        s += &format!("  {}\n", f.display());
+    }
+    for f in &summary.findings {
+        s += &format!("- {f}\n");
+    }
+    Ok(s)
+}
+
 /// Input errors exit with 2, solution failures with 1.
 fn exit_code(e: &Error) -> u8 {
     match e {
@@ -64,6 +121,9 @@ fn exit_code(e: &Error) -> u8 {
 }
 
 fn execute(args: &Args) -> Result<String, Error> {
+    if args.command == "report" {
+        return report(args);
+    }
     let scene = Scene::from_file(&args.scene)?;
     let sim = Simulation::new(&scene)?;
     if args.command == "static" {
