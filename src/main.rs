@@ -11,7 +11,7 @@
 
 use std::process::ExitCode;
 
-use flexmb::{Error, Scene, Simulation};
+use flexmb::{Error, Scene, Simulation, output};
 
 const USAGE: &str = "usage:
   flexmb run SCENE.json [--csv FILE] [--json]   dynamic run; sensor history as CSV, summary as JSON
@@ -141,6 +141,13 @@ fn execute(args: &Args) -> Result<String, Error> {
             s
         });
     }
+    let dir = std::path::Path::new(&args.scene)
+        .parent()
+        .unwrap_or(std::path::Path::new("."));
+    let reference = match &scene.reference {
+        Some(r) => Some((r, output::load_reference_trajectory(r, dir)?)),
+        None => None,
+    };
     let run = sim.run()?;
     if let Some(path) = &args.csv {
         std::fs::write(path, run.trajectory.to_csv()).map_err(|e| Error::Io {
@@ -148,7 +155,8 @@ fn execute(args: &Args) -> Result<String, Error> {
             message: e.to_string(),
         })?;
     }
-    let report = run.report();
+    let mut report = run.report();
+    report.error = reference.map(|(r, t)| output::reference_errors(&run.trajectory, r, t.as_ref()));
     Ok(if args.json {
         serde_json::to_string_pretty(&report).expect("plain data")
     } else {
@@ -163,6 +171,9 @@ fn execute(args: &Args) -> Result<String, Error> {
         );
         for (n, v) in &report.sensors {
             s += &format!("{n}: final {}, mean {}\n", v["final"], v["mean"]);
+        }
+        for (n, v) in report.error.iter().flatten() {
+            s += &format!("error of {n} against the reference (m): {v}\n");
         }
         s
     })

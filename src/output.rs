@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::integrator::Stats;
 use crate::model::{ConstraintRow, Model, RowKind, SensorKind};
 use crate::scaling::{Scales, Scaling};
-use crate::scene::EnergyKind;
+use crate::scene::{EnergyKind, ReferenceDef};
 
 /// Time history of every sensor (physical units: s, m, J).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -71,6 +71,80 @@ impl Trajectory {
         let (t0, t1) = (self.times[k - 1], self.times[k]);
         let w = (t - t0) / (t1 - t0);
         Some([0, 1].map(|c| p[k - 1][c] + w * (p[k][c] - p[k - 1][c])))
+    }
+
+    /// Parses the position columns of CSV text as [`Trajectory::to_csv`]
+    /// writes it (columns `t`, `<name>.x`, `<name>.y`; other columns are
+    /// ignored); `Err` says what is wrong and on which line.
+    pub fn from_csv(text: &str) -> std::result::Result<Self, String> {
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().ok_or("empty file")?.split(',').collect();
+        if header.first() != Some(&"t") {
+            return Err("the first column must be t".into());
+        }
+        let pairs: Vec<(String, usize, usize)> = header
+            .iter()
+            .enumerate()
+            .filter_map(|(k, h)| {
+                let name = h.strip_suffix(".x")?;
+                let ky = header.iter().position(|c| *c == format!("{name}.y"))?;
+                Some((name.to_string(), k, ky))
+            })
+            .collect();
+        if pairs.is_empty() {
+            return Err("no <sensor>.x, <sensor>.y column pair".into());
+        }
+        let mut traj = Self::with_capacity(pairs.iter().map(|p| p.0.clone()).collect(), vec![], 0);
+        for (n, line) in lines.enumerate() {
+            let row = line
+                .split(',')
+                .map(|v| v.trim().parse::<f64>())
+                .collect::<std::result::Result<Vec<f64>, _>>()
+                .map_err(|e| format!("line {}: {e}", n + 2))?;
+            if row.len() != header.len() {
+                return Err(format!(
+                    "line {}: {} values for {} columns",
+                    n + 2,
+                    row.len(),
+                    header.len()
+                ));
+            }
+            if traj.times.last().is_some_and(|&t| row[0] <= t) {
+                return Err(format!("line {}: times must increase", n + 2));
+            }
+            traj.times.push(row[0]);
+            for (p, (_, kx, ky)) in traj.positions.iter_mut().zip(&pairs) {
+                p.push([row[*kx], row[*ky]]);
+            }
+        }
+        if traj.times.is_empty() {
+            return Err("no data rows".into());
+        }
+        Ok(traj)
+    }
+
+    /// Per position sensor present in both, the largest distance (m)
+    /// between this history and `reference` (interpolated at this run's
+    /// sample times within the reference's time span).
+    pub fn max_distance(&self, reference: &Trajectory) -> Vec<(String, f64)> {
+        self.names
+            .iter()
+            .zip(&self.positions)
+            .filter(|(n, _)| reference.sensor(n).is_some())
+            .map(|(n, p)| {
+                let d = self
+                    .times
+                    .iter()
+                    .zip(p)
+                    .filter_map(|(&t, x)| {
+                        reference
+                            .position_at(n, t)
+                            .map(|r| (x[0] - r[0]).hypot(x[1] - r[1]))
+                    })
+                    .fold(0.0, f64::max);
+                (n.clone(), d)
+            })
+            .collect()
     }
 
     /// CSV text: a header `t,<sensor>.x,<sensor>.y,...,<channel>,...` and
@@ -275,6 +349,9 @@ pub struct RunReport {
     pub max_strain: f64,
     /// Per sensor: `final`, `mean`, `min`, `max` positions (m).
     pub sensors: serde_json::Map<String, serde_json::Value>,
+    /// Errors against the scene's `reference` (m), when it has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<serde_json::Map<String, serde_json::Value>>,
 }
 
 /// What `flexmb static --json` prints.
@@ -314,6 +391,61 @@ impl RunReport {
             max_constraint_violation: max_violation,
             max_strain,
             sensors: traj.summaries(),
+            error: None,
         }
     }
+}
+
+/// Errors of a run against a scene's reference (m): for the reference
+/// sensor, `mean` and `final` distances to the exact values; with a
+/// reference trajectory, `history_max` for every sensor present in both.
+pub fn reference_errors(
+    traj: &Trajectory,
+    reference: &ReferenceDef,
+    reference_traj: Option<&Trajectory>,
+) -> serde_json::Map<String, serde_json::Value> {
+    let dist = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let mut out = serde_json::Map::new();
+    if let Some(p) = reference.sensor.as_deref().and_then(|n| traj.sensor(n)) {
+        let name = reference.sensor.clone().unwrap_or_default();
+        let s = [0, 1].map(|c| Summary::of(p.iter().map(|x| x[c])));
+        let mut e = serde_json::Map::new();
+        if let Some(m) = reference.mean {
+            e.insert("mean".into(), dist([s[0].mean, s[1].mean], m).into());
+        }
+        if let Some(f) = reference.final_ {
+            e.insert("final".into(), dist([s[0].last, s[1].last], f).into());
+        }
+        out.insert(name, e.into());
+    }
+    if let Some(r) = reference_traj {
+        for (name, d) in traj.max_distance(r) {
+            let entry = out
+                .entry(name)
+                .or_insert_with(|| serde_json::Map::new().into());
+            if let Some(m) = entry.as_object_mut() {
+                m.insert("history_max".into(), d.into());
+            }
+        }
+    }
+    out
+}
+
+/// Reads the reference trajectory file of `reference`, if it names one;
+/// `dir` is the scene file's folder, against which the path is resolved.
+pub fn load_reference_trajectory(
+    reference: &ReferenceDef,
+    dir: &std::path::Path,
+) -> crate::error::Result<Option<Trajectory>> {
+    let Some(file) = &reference.trajectory else {
+        return Ok(None);
+    };
+    let path = dir.join(file);
+    let text = std::fs::read_to_string(&path).map_err(|e| crate::error::Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    Trajectory::from_csv(&text).map(Some).map_err(|m| {
+        crate::error::Error::invalid("reference.trajectory", format!("{}: {m}", path.display()))
+    })
 }

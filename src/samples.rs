@@ -76,6 +76,7 @@ fn beam_scene(n: usize, youngs_modulus: f64, joint: JointDef) -> Scene {
             }),
         )]),
         solver: SolverDef::default(),
+        reference: None,
     }
 }
 

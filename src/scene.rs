@@ -30,6 +30,30 @@ pub struct Scene {
     /// Integrator and scaling settings.
     #[serde(default)]
     pub solver: SolverDef,
+    /// What to measure the run's error against (reported by `run --json`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<ReferenceDef>,
+}
+
+/// A reference for a run's error: exact values of one position sensor, or
+/// a reference trajectory file. Give `sensor` with `mean` and/or `final`,
+/// or `trajectory`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceDef {
+    /// The position sensor that `mean` and `final` refer to.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<String>,
+    /// Exact mean position over the run (m), e.g. a static deflection.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean: Option<[f64; 2]>,
+    /// Exact position at the end time (m).
+    #[serde(default, rename = "final", skip_serializing_if = "Option::is_none")]
+    pub final_: Option<[f64; 2]>,
+    /// A CSV file as `run --csv` writes it (path relative to the scene
+    /// file): every position sensor present in both is compared over time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<String>,
 }
 
 impl Scene {

@@ -415,3 +415,70 @@ fn bad_command_lines() {
         &["unexpected argument"],
     );
 }
+
+#[test]
+fn run_reports_its_error_against_the_scene_reference() {
+    let out = flexmb([
+        "run",
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/scenes/cantilever_reference.json"
+        ),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The 2 s mean of the damped oscillation lies within 2|y_s|/(omega T)
+    // = 2.4e-5 m of the static deflection.
+    let e = v["error"]["tip"]["mean"].as_f64().unwrap();
+    assert!(e > 0.0 && e < 2.4e-5, "{e}");
+    // Energy sensors summarise as numbers.
+    assert!(v["sensors"]["energy"]["final"].is_number());
+}
+
+#[test]
+fn run_reports_history_error_against_a_reference_trajectory() {
+    let dir = std::env::temp_dir().join(format!("flexmb-cli-{}-reftraj", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("ref.csv");
+    let scene = dir.join("scene.json");
+    let mut s = short_cantilever();
+    std::fs::write(&scene, s.to_string()).unwrap();
+    let out = flexmb([
+        "run",
+        scene.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    // The same scene against its own history: zero error. Twice the step
+    // against it: a small, non-zero one.
+    s["reference"] = serde_json::json!({"trajectory": "ref.csv"});
+    std::fs::write(&scene, s.to_string()).unwrap();
+    let same = flexmb(["run", scene.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&same.stdout).unwrap();
+    assert_eq!(v["error"]["tip"]["history_max"].as_f64(), Some(0.0));
+    s["solver"]["step"] = 2e-3.into();
+    std::fs::write(&scene, s.to_string()).unwrap();
+    let coarse = flexmb(["run", scene.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&coarse.stdout).unwrap();
+    let e = v["error"]["tip"]["history_max"].as_f64().unwrap();
+    assert!(e > 1e-7 && e < 1e-3, "{e}");
+    // A missing file and a broken one are input errors.
+    s["reference"] = serde_json::json!({"trajectory": "missing.csv"});
+    std::fs::write(&scene, s.to_string()).unwrap();
+    let missing = flexmb(["run", scene.to_str().unwrap()]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("missing.csv"));
+    std::fs::write(dir.join("bad.csv"), "t,tip.x,tip.y\n0,1,x\n").unwrap();
+    s["reference"] = serde_json::json!({"trajectory": "bad.csv"});
+    std::fs::write(&scene, s.to_string()).unwrap();
+    let bad = flexmb(["run", scene.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("line 2"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -670,3 +670,25 @@ fn a_scene_without_bodies() {
     }));
     assert_contains(&m, "missing field `bodies`");
 }
+
+#[test]
+fn reference_settings_are_checked() {
+    let with = |r: Value| scene_with(move |v| v["reference"] = r);
+    let (loc, m) = invalid(&with(json!({"sensor": "tail", "mean": [1.0, 0.0]})));
+    assert_eq!(loc, "reference.sensor");
+    assert_contains(&m, "'tail'");
+    let (loc, _) = invalid(&with(json!({"mean": [1.0, 0.0]})));
+    assert_eq!(loc, "reference.sensor");
+    let (loc, _) = invalid(&with(json!({"sensor": "tip", "trajectory": "ref.csv"})));
+    assert_eq!(loc, "reference.sensor");
+    let (loc, _) = invalid(&with(json!({})));
+    assert_eq!(loc, "reference");
+    assert_contains(
+        &parse_error(&with(json!({"sensor": "tip", "median": [1.0, 0.0]}))),
+        "median",
+    );
+    build(&with(
+        json!({"sensor": "tip", "mean": [1.0, -2e-3], "final": [1.0, -3e-3]}),
+    ))
+    .unwrap();
+}

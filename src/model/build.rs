@@ -8,8 +8,8 @@ use super::joint::{fix_pair, tie_pair};
 use super::{AncfElement, Beam, ConstraintRow, Model, RowKind, Sensor, SensorKind};
 use crate::error::{Error, Result};
 use crate::scene::{
-    BodyDef, HhtDef, JointDef, LoadDef, NewmarkDef, NodeRef, ScalesDef, Scene, SectionDef,
-    SensorDef, SolverDef,
+    BodyDef, HhtDef, JointDef, LoadDef, NewmarkDef, NodeRef, ReferenceDef, ScalesDef, Scene,
+    SectionDef, SensorDef, SolverDef,
 };
 
 /// A constrained node position may be off its joint by at most this fraction
@@ -325,6 +325,44 @@ fn external_force(scene: &Scene, res: &Resolver, n_q: usize) -> Result<Option<Ve
     Ok(Some(f))
 }
 
+fn reference(r: &ReferenceDef, sensors: &[Sensor]) -> Result<()> {
+    let exact = r.mean.is_some() || r.final_.is_some();
+    if !exact && r.trajectory.is_none() {
+        return Err(Error::invalid(
+            "reference",
+            r#"give "sensor" with "mean" and/or "final", or "trajectory""#,
+        ));
+    }
+    for (k, v) in [("mean", r.mean), ("final", r.final_)] {
+        if let Some(v) = v {
+            finite2(&format!("reference.{k}"), v)?;
+        }
+    }
+    match (&r.sensor, exact) {
+        (Some(name), true) => {
+            if !sensors
+                .iter()
+                .any(|s| &s.name == name && matches!(s.kind, SensorKind::Position(_)))
+            {
+                return Err(Error::invalid(
+                    "reference.sensor",
+                    format!("'{name}' is not a position sensor of the scene"),
+                ));
+            }
+            Ok(())
+        }
+        (None, true) => Err(Error::invalid(
+            "reference.sensor",
+            r#""mean" and "final" need the "sensor" they refer to"#,
+        )),
+        (Some(_), false) => Err(Error::invalid(
+            "reference.sensor",
+            r#"a "sensor" needs "mean" and/or "final""#,
+        )),
+        (None, false) => Ok(()),
+    }
+}
+
 fn solver(s: &SolverDef) -> Result<SolverDef> {
     positive("solver.end_time", s.end_time)?;
     positive("solver.step", s.step)?;
@@ -419,6 +457,9 @@ impl Model {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
+        if let Some(r) = &scene.reference {
+            reference(r, &sensors)?;
+        }
         let solver = solver(&scene.solver)?;
         let gravity = scene.gravity.filter(|g| g[0] != 0.0 || g[1] != 0.0);
         Ok(Model {
