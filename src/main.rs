@@ -30,6 +30,20 @@ struct Args {
     out: Option<String>,
 }
 
+impl Args {
+    /// `command` with every option at its default.
+    fn new(command: String) -> Self {
+        Self {
+            command,
+            scene: String::new(),
+            csv: None,
+            json: false,
+            quick: false,
+            out: None,
+        }
+    }
+}
+
 fn parse_args(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
     let command = it.next().ok_or("missing command")?;
     if command == "report" {
@@ -38,14 +52,7 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
     if command != "run" && command != "static" {
         return Err(format!("unknown command '{command}'"));
     }
-    let mut args = Args {
-        command,
-        scene: String::new(),
-        csv: None,
-        json: false,
-        quick: false,
-        out: None,
-    };
+    let mut args = Args::new(command);
     while let Some(a) = it.next() {
         match a.as_str() {
             "--json" => args.json = true,
@@ -65,14 +72,7 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
 
 /// `report [--quick] [--out DIR]`.
 fn parse_report(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
-    let mut args = Args {
-        command: "report".into(),
-        scene: String::new(),
-        csv: None,
-        json: false,
-        quick: false,
-        out: None,
-    };
+    let mut args = Args::new("report".into());
     while let Some(a) = it.next() {
         match a.as_str() {
             "--quick" => args.quick = true,

@@ -14,7 +14,7 @@
 //! `beta = (1 - alpha)^2 / 4`, damps high frequencies and stays second
 //! order; `alpha = 0` is the trapezoidal rule.
 
-use super::newton::Newton;
+use super::newton::{Newton, Problem};
 use super::{Dae, Stats};
 use crate::error::{At, Error};
 
@@ -144,17 +144,15 @@ pub fn integrate<D: Dae>(
             q[i] = q_tilde[i] + beta * h * h * (a[i] + w * (a[i] - a_prev[i]));
         }
         // The residual M a + (1 + alpha) f - alpha f_n, divided by (1 + alpha).
+        let problem = Problem {
+            t,
+            c_mass: c_mass / (1.0 + alpha),
+            q_tilde: &q_tilde,
+            offset: (alpha != 0.0).then_some(offset.as_slice()),
+            load: 1.0,
+        };
         let iterations = newton
-            .solve(
-                dae,
-                t,
-                c_mass / (1.0 + alpha),
-                &q_tilde,
-                (alpha != 0.0).then_some(offset.as_slice()),
-                1.0,
-                &mut q,
-                &mut lambda,
-            )
+            .solve(dae, &problem, &mut q, &mut lambda)
             .map_err(|f| f.at(at(dae, k), SINGULAR_DYNAMIC))?;
         max_step_iterations = max_step_iterations.max(iterations);
         for i in 0..nq {

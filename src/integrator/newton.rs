@@ -71,6 +71,19 @@ pub struct Newton {
     iterations: usize,
 }
 
+/// One nonlinear problem for [`Newton`]: the residual
+/// `r(q, a, lambda) + offset` at time `t` with `a = c_mass (q - q_tilde)`
+/// and the external force scaled by `load`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Problem<'a> {
+    pub t: f64,
+    pub c_mass: f64,
+    pub q_tilde: &'a [f64],
+    /// Added to the coordinate rows (HHT's term of the previous state).
+    pub offset: Option<&'a [f64]>,
+    pub load: f64,
+}
+
 /// Outcome of one Newton solve that did not succeed.
 #[derive(Debug)]
 pub(crate) enum Failure {
@@ -220,22 +233,17 @@ impl Newton {
     /// [`super::newmark`]). Converged when the weighted increment `|dq|_w`
     /// is below the tolerance. On success `q`, `lambda` hold the solution; returns the
     /// iterations used.
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve(
         &mut self,
         dae: &mut impl Dae,
-        t: f64,
-        c_mass: f64,
-        q_tilde: &[f64],
-        offset: Option<&[f64]>,
-        load: f64,
+        problem: &Problem,
         q: &mut [f64],
         lambda: &mut [f64],
     ) -> Result<usize, Failure> {
         self.q_start.copy_from_slice(q);
         self.lambda_start.copy_from_slice(lambda);
         let full = self.policy == JacobianPolicy::Full;
-        match self.iterate(dae, t, c_mass, q_tilde, offset, load, q, lambda, full) {
+        match self.iterate(dae, problem, q, lambda, full) {
             Ok(it) => Ok(it),
             Err((it, Failure::NotConverged { .. } | Failure::NonFinite(_))) if !full => {
                 // Modified Newton failed: restart from the predictor with
@@ -243,7 +251,7 @@ impl Newton {
                 // frozen matrix diverges (large steps, strong nonlinearity).
                 q.copy_from_slice(&self.q_start);
                 lambda.copy_from_slice(&self.lambda_start);
-                self.iterate(dae, t, c_mass, q_tilde, offset, load, q, lambda, true)
+                self.iterate(dae, problem, q, lambda, true)
                     .map(|more| it + more)
                     .map_err(|(_, f)| f)
             }
@@ -254,19 +262,21 @@ impl Newton {
     /// One Newton run from the current `(q, lambda)`, refreshing the matrix
     /// at every iteration when `full`; on failure returns the iterations
     /// spent and the reason.
-    #[allow(clippy::too_many_arguments)]
     fn iterate(
         &mut self,
         dae: &mut impl Dae,
-        t: f64,
-        c_mass: f64,
-        q_tilde: &[f64],
-        offset: Option<&[f64]>,
-        load: f64,
+        problem: &Problem,
         q: &mut [f64],
         lambda: &mut [f64],
         full: bool,
     ) -> Result<usize, (usize, Failure)> {
+        let Problem {
+            t,
+            c_mass,
+            q_tilde,
+            offset,
+            load,
+        } = *problem;
         let nq = dae.n_q();
         let mut increment = f64::INFINITY;
         let mut previous = f64::NAN;

@@ -2,7 +2,7 @@
 //! Newton, with load stepping when the full load fails: the load factor
 //! advances by an increment that halves on failure and doubles on success.
 
-use super::newton::{Failure, Newton};
+use super::newton::{Failure, Newton, Problem};
 use super::{Dae, Stats};
 use crate::error::{At, Error};
 
@@ -27,7 +27,18 @@ pub fn solve_static<D: Dae>(
         let target = (load + inc).min(1.0);
         q_try.copy_from_slice(&q);
         l_try.copy_from_slice(&lambda);
-        match newton.solve(dae, 0.0, 0.0, q0, None, target, &mut q_try, &mut l_try) {
+        match newton.solve(
+            dae,
+            &Problem {
+                t: 0.0,
+                c_mass: 0.0,
+                q_tilde: q0,
+                offset: None,
+                load: target,
+            },
+            &mut q_try,
+            &mut l_try,
+        ) {
             Ok(_) => {
                 std::mem::swap(&mut q, &mut q_try);
                 std::mem::swap(&mut lambda, &mut l_try);
