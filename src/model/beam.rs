@@ -236,7 +236,9 @@ impl AncfElement {
 
     /// Chord strain and `K e` of a deformation.
     pub fn axial_state(&self, d: &Deformation) -> AxialState {
-        let len = d.chord[0].hypot(d.chord[1]);
+        // sqrt(x^2 + y^2), not hypot: a chord is within a few orders of the
+        // element length, far from overflow, and hypot costs 5 % of a run.
+        let len = (d.chord[0] * d.chord[0] + d.chord[1] * d.chord[1]).sqrt();
         AxialState {
             strain: (len - self.length) / self.length,
             chord: d.chord,
