@@ -114,7 +114,7 @@ impl Error {
                 "reduce the step, add numerical damping (gamma > 1/2), or refine the mesh"
             }
             Error::Singular { .. } => {
-                "check that every body is held (a free mechanism has no static equilibrium)"
+                "check that no joint repeats another and that every coordinate has mass or stiffness"
             }
             Error::NoEquilibrium { .. } => {
                 "check that every body is held by a joint: a mechanism such as a pendulum has no \

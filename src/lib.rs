@@ -13,9 +13,10 @@
 //! M q'' + Q_int(q) + Phi_q^T lambda = F_ext,     Phi(q, t) = 0
 //! ```
 //!
-//! solved by Newmark's implicit method with Newton iterations on the
-//! consistent tangent and a sparse LU (faer) whose symbolic analysis is done
-//! once. An optional non-dimensional layer ([`scaling`]) rescales the whole
+//! solved by Newmark's or HHT-alpha's implicit method with (modified)
+//! Newton iterations on the consistent tangent and a sparse LU (faer) whose
+//! symbolic analysis is done once. The unknowns are displacements from the
+//! straight reference configuration. An optional non-dimensional layer ([`scaling`]) rescales the whole
 //! system by length, force and time scales; bodies and joints never see it.
 //!
 //! ## Units
@@ -26,7 +27,7 @@
 //! ## Data flow
 //! ```text
 //! Scene (serde) -> Model (validated) -> System (scaled DAE) -> integrator
-//!     (Newmark / statics, Newton) -> SparseLu -> Recorder -> Trajectory (SI) -> CSV / JSON
+//!     (Newmark / HHT-alpha / statics, Newton) -> SparseLu -> Recorder -> Trajectory (SI) -> CSV / JSON
 //! ```
 //!
 //! ## Example

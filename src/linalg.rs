@@ -77,7 +77,8 @@ impl Pattern {
     }
 
     /// `y += A x` for the matrix with values `vals` on this pattern.
-    pub fn mul_add(&self, vals: &[f64], x: &[f64], y: &mut [f64]) {
+    #[cfg(test)]
+    fn mul_add(&self, vals: &[f64], x: &[f64], y: &mut [f64]) {
         let cp = self.symbolic.col_ptr();
         let ri = self.symbolic.row_idx();
         for (j, &xj) in x.iter().enumerate() {

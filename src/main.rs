@@ -138,6 +138,9 @@ fn execute(args: &Args) -> Result<String, Error> {
             for (n, p) in &eq.sensors {
                 s += &format!("{n}: x = {:.9e} m, y = {:.9e} m\n", p[0], p[1]);
             }
+            for (n, e) in &eq.energies {
+                s += &format!("{n}: {e:.9e} J\n");
+            }
             s
         });
     }
@@ -148,12 +151,27 @@ fn execute(args: &Args) -> Result<String, Error> {
         Some(r) => Some((r, output::load_reference_trajectory(r, dir)?)),
         None => None,
     };
+    // Open the CSV before the run: an unwritable path fails at once.
+    let csv = args
+        .csv
+        .as_ref()
+        .map(|path| {
+            std::fs::File::create(path)
+                .map(|f| (path, f))
+                .map_err(|e| Error::Io {
+                    path: path.clone(),
+                    message: e.to_string(),
+                })
+        })
+        .transpose()?;
     let run = sim.run()?;
-    if let Some(path) = &args.csv {
-        std::fs::write(path, run.trajectory.to_csv()).map_err(|e| Error::Io {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
+    if let Some((path, mut file)) = csv {
+        use std::io::Write as _;
+        file.write_all(run.trajectory.to_csv().as_bytes())
+            .map_err(|e| Error::Io {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
     }
     let mut report = run.report();
     report.error = reference.map(|(r, t)| output::reference_errors(&run.trajectory, r, t.as_ref()));

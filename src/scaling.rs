@@ -42,13 +42,34 @@ impl Scales {
 
     /// Custom length `L` (m) and force `F` (N) scales; `T = L sqrt(rho A / F)`
     /// with the mass per length of the model's first beam.
-    pub fn custom(model: &Model, length: f64, force: f64) -> Self {
-        let rho_a = model.first_beam().element.rho_a;
-        Self {
+    pub fn custom(model: &Model, length: f64, force: f64) -> Result<Self> {
+        let b = model.first_beam().ok_or_else(|| {
+            Error::invalid("solver.scales", "scales need a beam for the time scale")
+        })?;
+        let s = Self {
             length,
             force,
-            time: length * (rho_a / force).sqrt(),
+            time: length * (b.element.rho_a / force).sqrt(),
+        };
+        // Extreme but positive inputs can still overflow T or L F, or make
+        // L / l_e underflow: reject them here, not as a NaN mid-run.
+        let lf = length * force;
+        let d = length / b.element.length;
+        for (what, v) in [
+            ("time scale", s.time),
+            ("length x force", lf),
+            ("slope scale L / l_e", d),
+        ] {
+            if !(v.is_finite() && v > 0.0 && (1.0 / v).is_finite()) {
+                return Err(Error::invalid(
+                    "solver.scales",
+                    format!(
+                        "the {what} is {v:e}: choose length and force scales near the model's size and weight"
+                    ),
+                ));
+            }
         }
+        Ok(s)
     }
 
     /// The paper's scales (recovered from its Table 2): `L` = length of the
@@ -61,9 +82,11 @@ impl Scales {
                 r#""paper" scales use the weight of an element, but the scene has no gravity: give {"length": L, "force": F}"#,
             )
         })?;
-        let b = model.first_beam();
+        let b = model
+            .first_beam()
+            .ok_or_else(|| Error::invalid("solver.scales", r#""paper" scales need a beam"#))?;
         let weight = b.element.rho_a * g[0].hypot(g[1]) * b.element.length;
-        Ok(Self::custom(model, b.length(), weight))
+        Self::custom(model, b.length(), weight)
     }
 
     /// The scales a scene's `solver.scales` asks for.
@@ -71,7 +94,7 @@ impl Scales {
         match def {
             ScalesDef::None => Ok(Self::identity()),
             ScalesDef::Paper => Self::paper(model),
-            ScalesDef::Custom { length, force } => Ok(Self::custom(model, length, force)),
+            ScalesDef::Custom { length, force } => Self::custom(model, length, force),
         }
     }
 

@@ -16,8 +16,11 @@
 //! J     = [ c_mass M + c_stiff (K_T + sum_e dQ_L,e/dq),  Phi_q^T ;  Phi_q, 0 ]
 //! ```
 //!
-//! `M`, `K_T`, `Phi_q` and `F_ext` are constant and assembled once; only
-//! the axial force and its tangent are evaluated per element and call.
+//! `M`, `K_T`, `Phi_q` and `F_ext` are constant: the iteration matrix
+//! starts from their pre-assembled values and adds only the axial tangent
+//! per element; the residual evaluates `M a + K_T e + Q_L` element by
+//! element on the 4x4 Kronecker factors (cheaper than a global sparse
+//! product, and exact to the round-off of the deformation).
 //! In scaled form (see [`crate::scaling`]) the system works on
 //! `q* = D^-1 q`, `t* = t / T`, `lambda*`, and returns
 //! `r*_q = D r_q / (L F)`, `r*_Phi = C Phi`,
@@ -55,6 +58,8 @@ pub struct System {
     elements: Vec<ElementSlot>,
     /// Per pattern slot, the factor of the scaling congruence (empty when dimensional).
     slot_scale: Vec<f64>,
+    /// Per equation, the left factor `diag(D/(LF), C)` (empty when dimensional).
+    row_scale: Vec<f64>,
     weights: Vec<f64>,
     /// Largest |chord strain| of any element over the checked states.
     max_strain: f64,
@@ -121,14 +126,15 @@ impl System {
                 constraint_vals[pattern.slot(d, nq + r).expect("in pattern")] += c;
             }
         }
-        let slot_scale = if scales.is_identity() {
-            Vec::new()
+        let (slot_scale, row_scale) = if scales.is_identity() {
+            (Vec::new(), Vec::new())
         } else {
             let (left, right) = Self::congruence(&scaling);
-            pattern
+            let slots = pattern
                 .entries()
                 .map(|(i, j, _)| left[i] * right[j])
-                .collect()
+                .collect();
+            (slots, left)
         };
         let lc = model.characteristic_length();
         let weights = (0..nq)
@@ -142,6 +148,7 @@ impl System {
             phi0: model.rows.iter().map(|r| r.residual(&model.q0)).collect(),
             elements,
             slot_scale,
+            row_scale,
             weights,
             max_strain: 0.0,
             q: vec![0.0; nq],
@@ -270,13 +277,9 @@ impl Dae for System {
             // Phi(q0 + u) = Phi(q0) + Phi_q u: the rows are linear.
             r[nq + k] = self.phi0[k] + row.terms.iter().map(|&(d, c)| c * self.q[d]).sum::<f64>();
         }
-        if !self.slot_scale.is_empty() {
-            let lf = self.scaling.scales.length * self.scaling.scales.force;
-            for (i, d) in self.scaling.d.iter().enumerate() {
-                r[i] *= d / lf;
-            }
-            for (k, c) in self.scaling.c.iter().enumerate() {
-                r[nq + k] *= c;
+        if !self.row_scale.is_empty() {
+            for (ri, f) in r.iter_mut().zip(&self.row_scale) {
+                *ri *= f;
             }
         }
     }
@@ -324,7 +327,7 @@ impl Dae for System {
         for (bi, b) in self.model.beams.iter().enumerate() {
             for k in 0..b.elements {
                 let d = self.deformation(&self.q, bi, b.node_dof(k));
-                let strain = b.element.axial_state(&d).strain;
+                let strain = b.element.strain(&d);
                 self.max_strain = self.max_strain.max(strain.abs());
                 if strain.is_nan() || strain.abs() > limit {
                     return Err(Violation::Strain {

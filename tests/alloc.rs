@@ -1,15 +1,13 @@
-//! No heap allocation inside the step loop after the first step: a counting
-//! global allocator watches a whole run of the cantilever and the pendulum
-//! (modified Newton refreshing its LU, HHT and Newmark, sensors recording).
+//! No heap allocation inside the step loop: a counting global allocator
+//! watches whole runs (modified Newton refreshing its LU, its full-Newton
+//! fallback, HHT and Newmark, position and energy sensors recording).
 
 use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use flexmb::integrator::{self, JacobianPolicy, Newton, NewtonOptions};
-use flexmb::output::Recorder;
-use flexmb::scene::{HhtDef, Scene};
-use flexmb::system::System;
-use flexmb::{Model, Scales, samples};
+use flexmb::integrator::JacobianPolicy;
+use flexmb::scene::{EnergyKind, HhtDef, ScalesDef, Scene, SensorDef};
+use flexmb::{samples, simulation};
 
 struct Counting;
 
@@ -32,56 +30,45 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// Allocations made after step 1 of a run of `scene` (the integrator with
-/// the same recorder `Simulation::run` uses).
-fn allocations_after_first_step(scene: &Scene) -> (usize, usize) {
-    let model = Model::from_scene(scene).unwrap();
-    let scales = Scales::from_def(&model, model.solver.scales).unwrap();
-    let method = model.solver.method();
-    let steps = (model.solver.end_time / model.solver.step).round() as usize;
-    let mut recorder = Recorder::new(
-        &model,
-        &flexmb::scaling::Scaling::new(&model, scales),
-        steps + 1,
-    );
-    let options = NewtonOptions {
-        tolerance: model.solver.tolerance,
-        max_iterations: model.solver.max_iterations,
-        jacobian: JacobianPolicy::Reuse,
-    };
-    let mut system = System::new(model, scales);
-    let mut newton = Newton::new(&system, options).unwrap();
-    let q0 = system.initial_coordinates();
-    let h = scene.solver.step / scales.time;
-    let mut after_first = 0;
-    let stats = integrator::integrate(&mut system, &mut newton, method, &q0, h, steps, |s| {
-        recorder.record(s.t, s.q, s.v);
-        if s.step == 1 {
-            after_first = ALLOCATIONS.load(Ordering::Relaxed);
-        }
-    })
-    .unwrap();
-    let end = ALLOCATIONS.load(Ordering::Relaxed);
-    // The counter sees the set-up's allocations: it is live.
-    assert!(after_first > 0);
-    (end - after_first, stats.factorizations)
+/// Heap allocations of one whole `simulation::run` of `scene`.
+fn allocations(scene: &Scene) -> usize {
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let run = simulation::run(scene).unwrap();
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert!(run.stats.steps > 0);
+    after - before
 }
 
 #[test]
 fn the_step_loop_does_not_allocate() {
+    // A run twice as long must allocate exactly as often: everything the
+    // steps use (Newton's buffers and LU, the recorder's storage) is
+    // allocated before the first step, whatever the step count.
     let mut hht = samples::pendulum(20);
     hht.solver.hht = Some(HhtDef { alpha: -0.1 });
+    hht.sensors
+        .insert("energy".into(), SensorDef::Energy(EnergyKind::Total));
     let mut scaled = samples::cantilever(20);
-    scaled.solver.scales = flexmb::scene::ScalesDef::Paper;
+    scaled.solver.scales = ScalesDef::Paper;
+    let mut large_step = samples::cantilever(10);
+    // h = 0.02 s: modified Newton fails and falls back to full Newton.
+    large_step.solver.step = 0.02;
+    let mut full = samples::pendulum(10);
+    full.solver.jacobian = JacobianPolicy::Full;
     for (name, scene) in [
         ("cantilever", samples::cantilever(20)),
         ("pendulum", samples::pendulum(20)),
-        ("hht pendulum", hht),
+        ("hht pendulum with energy", hht),
         ("scaled cantilever", scaled),
+        ("large step", large_step),
+        ("full Newton", full),
     ] {
-        let (count, factorizations) = allocations_after_first_step(&scene);
-        // The runs refactorise the matrix many times after step 1.
-        assert!(factorizations > 2, "{name}: {factorizations}");
-        assert_eq!(count, 0, "{name}: {count} allocations after the first step");
+        let (mut short, mut long) = (scene.clone(), scene);
+        short.solver.end_time = 0.5;
+        long.solver.end_time = 1.0;
+        let (a, b) = (allocations(&short), allocations(&long));
+        // The counter is live: the set-up allocates.
+        assert!(a > 0, "{name}");
+        assert_eq!(a, b, "{name}: {a} allocations for 0.5 s, {b} for 1 s");
     }
 }

@@ -129,7 +129,6 @@ fn the_scene_as_written_parses_builds_and_runs() {
 fn a_scene_without_joints_has_no_multiplier_rows() {
     let model = build(&scene_with(|v| v["joints"] = json!([]))).unwrap();
     assert!(model.rows.is_empty());
-    assert_eq!(model.joints, 0);
     let model = build(&scene_with(|v| {
         v.as_object_mut().unwrap().remove("joints");
     }))

@@ -70,7 +70,6 @@ fn thousand_element_cantilever_runs() {
     assert_finite(&run);
     let exact = samples::cantilever_exact_tip();
     assert!((tip_mean_y(&run) - exact).abs() < 2.0 * exact.abs() / (86.19 * 2.0));
-    assert_eq!(run.stats.symbolic_analyses, 1);
 }
 
 #[test]

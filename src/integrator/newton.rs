@@ -21,8 +21,6 @@ pub struct Stats {
     pub newton_iterations: usize,
     /// Numeric LU factorisations.
     pub factorizations: usize,
-    /// Symbolic LU analyses (once per run).
-    pub symbolic_analyses: usize,
     /// Largest number of Newton iterations in one step.
     pub max_step_iterations: usize,
 }
@@ -176,7 +174,6 @@ impl Newton {
         Stats {
             newton_iterations: self.iterations,
             factorizations: self.lu.factorizations(),
-            symbolic_analyses: 1,
             ..Stats::default()
         }
     }

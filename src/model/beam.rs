@@ -185,6 +185,8 @@ pub struct AncfElement {
     mass4: Mat4,
     bending4: Mat4,
     axial4: Mat4,
+    /// `kron(axial4, I2)`, for the tangent.
+    axial8: Mat8,
 }
 
 /// Axial force of one element and the chord strain it was computed from.
@@ -212,6 +214,7 @@ impl AncfElement {
             mass4: scaled4(&MASS_4, rho_a * length, length),
             bending4: scaled4(&BENDING_4, ei / length.powi(3), length),
             axial4: scaled4(&AXIAL_4, 1.0, length),
+            axial8: kron8(&scaled4(&AXIAL_4, 1.0, length)),
         }
     }
 
@@ -266,13 +269,23 @@ impl AncfElement {
         )
     }
 
-    /// Elastic energy `1/2 e^T K_T e + 1/2 EA l eps^2` (J), given `K_T`
-    /// ([`Self::bending_stiffness`]). The linear model's forces are not its
-    /// gradient: the axial force uses the frozen-strain form.
-    pub fn strain_energy(&self, d: &Deformation, bending: &Mat8) -> f64 {
-        let eps = self.axial_state(d).strain;
+    /// Elastic energy `1/2 e^T K_T e + 1/2 EA l eps^2` (J). The linear
+    /// model's forces are not its gradient: the axial force uses the
+    /// frozen-strain form.
+    pub fn strain_energy(&self, d: &Deformation) -> f64 {
+        let eps = self.strain(d);
         let r = d.bending_vector();
-        0.5 * r.dot(&(bending * r)) + 0.5 * self.ea * self.length * eps * eps
+        0.5 * r.dot(&kron_apply(&self.bending4, &r)) + 0.5 * self.ea * self.length * eps * eps
+    }
+
+    /// Kinetic energy `1/2 v^T M v` (J) at element velocities `v`.
+    pub fn kinetic_energy(&self, v: &Vec8) -> f64 {
+        0.5 * v.dot(&kron_apply(&self.mass4, v))
+    }
+
+    /// Chord strain `(|chord| - l) / l` alone.
+    pub fn strain(&self, d: &Deformation) -> f64 {
+        ((d.chord[0] * d.chord[0] + d.chord[1] * d.chord[1]).sqrt() - self.length) / self.length
     }
 
     /// Consistent tangent of [`Self::axial_force`]:
@@ -280,7 +293,7 @@ impl AncfElement {
     /// `d eps/d r(l) = -d eps/d r(0) = (r(l) - r(0)) / (d l)`.
     pub fn axial_tangent(&self, s: &AxialState) -> Mat8 {
         let c = self.ea / self.length;
-        let mut t = kron8(&self.axial4) * (c * s.strain);
+        let mut t = self.axial8 * (c * s.strain);
         let g = 1.0 / (s.chord_length * self.length);
         let de = [
             -s.chord[0] * g,

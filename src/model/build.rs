@@ -283,11 +283,15 @@ fn joints(scene: &Scene, res: &Resolver, q0: &[f64], scale: f64) -> Result<Vec<C
         for r in &new_rows {
             let v = r.residual(q0);
             if r.kind == RowKind::Length && v.abs() > INITIAL_VIOLATION_TOL * scale {
+                let (field, fix) = match def {
+                    JointDef::Revolute { to: Some(_), .. } => {
+                        ("to", "the two nodes must coincide at rest")
+                    }
+                    _ => ("ground", "place the ground point at the node"),
+                };
                 return Err(Error::invalid(
-                    format!("{loc}.ground"),
-                    format!(
-                        "the joint is violated by {v:.3e} m at the initial state: place the ground point at the node"
-                    ),
+                    format!("{loc}.{field}"),
+                    format!("the joint is violated by {v:.3e} m at the initial state: {fix}"),
                 ));
             }
         }
@@ -296,9 +300,12 @@ fn joints(scene: &Scene, res: &Resolver, q0: &[f64], scale: f64) -> Result<Vec<C
     Ok(rows)
 }
 
-fn external_force(scene: &Scene, res: &Resolver, n_q: usize) -> Result<Option<Vec<f64>>> {
-    let gravity = scene.gravity.map(|g| finite2("gravity", g)).transpose()?;
-    let gravity = gravity.filter(|g| g[0] != 0.0 || g[1] != 0.0);
+fn external_force(
+    scene: &Scene,
+    gravity: Option<[f64; 2]>,
+    res: &Resolver,
+    n_q: usize,
+) -> Result<Option<Vec<f64>>> {
     if gravity.is_none() && scene.loads.is_empty() {
         return Ok(None);
     }
@@ -438,13 +445,25 @@ impl Model {
             }
         }
         let res = Resolver::new(&beams);
-        let scale = beams.iter().map(Beam::length).fold(0.0, f64::max);
+        let scale = super::longest(&beams);
         let rows = joints(scene, &res, &q0, scale)?;
-        let external_force = external_force(scene, &res, offset)?;
+        // Zero gravity is no gravity: no force vector, no gravity pass.
+        let gravity = scene
+            .gravity
+            .map(|g| finite2("gravity", g))
+            .transpose()?
+            .filter(|g| g[0] != 0.0 || g[1] != 0.0);
+        let external_force = external_force(scene, gravity, &res, offset)?;
         let sensors = scene
             .sensors
             .iter()
             .map(|(name, def)| {
+                if name.is_empty() || name.contains([',', '"', '\n', '\r']) {
+                    return Err(Error::invalid(
+                        format!("sensors.{name:?}"),
+                        "a sensor name must be non-empty, without commas, quotes or line breaks (it names CSV columns)",
+                    ));
+                }
                 let kind = match def {
                     SensorDef::Node(r) => {
                         SensorKind::Position(res.dof(res.node_ref(&format!("sensors.{name}"), r)?))
@@ -461,13 +480,11 @@ impl Model {
             reference(r, &sensors)?;
         }
         let solver = solver(&scene.solver)?;
-        let gravity = scene.gravity.filter(|g| g[0] != 0.0 || g[1] != 0.0);
         Ok(Model {
             beams,
             q0,
             length_factor,
             rows,
-            joints: scene.joints.len(),
             external_force,
             gravity,
             sensors,

@@ -58,6 +58,11 @@ pub enum SensorKind {
     Energy(EnergyKind),
 }
 
+/// Length of the longest beam (m).
+pub(crate) fn longest(beams: &[Beam]) -> f64 {
+    beams.iter().map(Beam::length).fold(0.0, f64::max)
+}
+
 /// A recorded quantity.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sensor {
@@ -98,13 +103,11 @@ pub struct Model {
     /// Initial coordinates (the straight reference configuration).
     pub q0: Vec<f64>,
     /// Per coordinate, the factor turning it into a length: 1 for positions,
-    /// the mean length of the node's elements for slopes (the paper's hat
-    /// coordinates).
+    /// the beam's element length for slopes (the paper's hat coordinates;
+    /// meshes are uniform).
     pub length_factor: Vec<f64>,
     /// Constraint equations of all joints, in joint order.
     pub rows: Vec<ConstraintRow>,
-    /// Number of joints in the scene.
-    pub joints: usize,
     /// Constant external generalised force (gravity and point loads), or
     /// `None` when the scene has neither.
     pub external_force: Option<Vec<f64>>,
@@ -125,7 +128,7 @@ impl Model {
     /// A length characteristic of the model (m): the longest beam. Newton's
     /// convergence test is relative to it, so it behaves alike at every scale.
     pub fn characteristic_length(&self) -> f64 {
-        self.beams.iter().map(Beam::length).fold(0.0, f64::max)
+        longest(&self.beams)
     }
 
     /// Energies of the physical state with displacements `u = q - q0` and
@@ -133,14 +136,13 @@ impl Model {
     pub fn energies(&self, u: &[f64], v: &[f64]) -> Energies {
         let mut e = Energies::default();
         for b in &self.beams {
-            let (m, k) = (b.element.mass(), b.element.bending_stiffness());
             for el in 0..b.elements {
                 let d = b.node_dof(el);
                 let x = beam::Vec8::from_column_slice(&u[d..d + 8]);
                 let w = beam::Vec8::from_column_slice(&v[d..d + 8]);
-                e.kinetic += 0.5 * w.dot(&(m * w));
+                e.kinetic += b.element.kinetic_energy(&w);
                 let def = beam::Deformation::of_displacement(&x, b.element.length, b.direction);
-                e.strain += b.element.strain_energy(&def, &k);
+                e.strain += b.element.strain_energy(&def);
             }
         }
         if let Some(f) = &self.external_force {
@@ -149,8 +151,9 @@ impl Model {
         e
     }
 
-    /// The first beam (by name): the reference body of the paper's scales.
-    pub fn first_beam(&self) -> &Beam {
-        &self.beams[0]
+    /// The first beam (by name): the reference body of the paper's scales;
+    /// `None` only for a hand-built model without beams.
+    pub fn first_beam(&self) -> Option<&Beam> {
+        self.beams.first()
     }
 }
