@@ -691,3 +691,42 @@ fn reference_settings_are_checked() {
     ))
     .unwrap();
 }
+
+#[test]
+fn revolute_between_nodes_that_do_not_coincide() {
+    // Node 10 (the tip, at x = 1) tied to node 5 (at x = 0.5) of the same beam.
+    let (loc, m) = invalid(&with_joint(
+        json!({"type": "revolute", "body": "beam", "node": 10, "to": {"body": "beam", "node": 5}}),
+    ));
+    assert_eq!(loc, "joints[1].to");
+    assert_contains(&m, "must coincide");
+}
+
+#[test]
+fn extreme_custom_scales_are_input_errors() {
+    for (length, force) in [(1e300, 1e-300), (1e-300, 1e300), (1e200, 1e200)] {
+        let scene = Scene::from_json(&scene_with(|v| {
+            v["solver"]["scales"] = json!({"length": length, "force": force});
+        }))
+        .unwrap();
+        match Simulation::new(&scene) {
+            Err(Error::InvalidScene { location, message }) => {
+                assert_eq!(location, "solver.scales");
+                assert_contains(&message, "choose length and force scales");
+            }
+            Err(other) => panic!("{length} {force}: unexpected {other:?}"),
+            Ok(_) => panic!("{length} {force}: accepted"),
+        }
+    }
+}
+
+#[test]
+fn sensor_names_must_fit_csv_columns() {
+    for bad in ["a,b", "say \"tip\"", "two\nlines", ""] {
+        let (loc, m) = invalid(&scene_with(|v| {
+            v["sensors"] = json!({ bad: {"body": "beam", "node": -1} });
+        }));
+        assert!(loc.starts_with("sensors."), "{loc}");
+        assert_contains(&m, "CSV");
+    }
+}
