@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::integrator::Stats;
-use crate::model::{ConstraintRow, Model, RowKind, SensorKind};
+use crate::model::{ConstraintRow, Model, Pin, Point, RowKind, SensorKind};
 use crate::scaling::{Scales, Scaling};
 use crate::scene::{EnergyKind, ReferenceDef};
 
@@ -201,8 +201,8 @@ impl Trajectory {
 /// the integrator's scaled state to SI. Storage is reserved up front.
 pub struct Recorder {
     trajectory: Trajectory,
-    /// x-coordinate index of each position sensor.
-    dofs: Vec<usize>,
+    /// The point of each position sensor.
+    points: Vec<Point>,
     /// Kind of each scalar sensor.
     energies: Vec<EnergyKind>,
     /// The model, kept only when energies are recorded.
@@ -216,18 +216,19 @@ pub struct Recorder {
     d: Vec<f64>,
     time: f64,
     position_rows: Vec<ConstraintRow>,
+    pins: Vec<Pin>,
     max_violation: f64,
 }
 
 impl Recorder {
     /// A recorder for `samples` samples of `model`'s sensors under `scaling`.
     pub fn new(model: &Model, scaling: &Scaling, samples: usize) -> Self {
-        let (mut names, mut dofs, mut channels, mut energies) = (vec![], vec![], vec![], vec![]);
+        let (mut names, mut points, mut channels, mut energies) = (vec![], vec![], vec![], vec![]);
         for s in &model.sensors {
             match s.kind {
-                SensorKind::Position(d) => {
+                SensorKind::Position(p) => {
                     names.push(s.name.clone());
-                    dofs.push(d);
+                    points.push(p);
                 }
                 SensorKind::Energy(k) => {
                     channels.push(s.name.clone());
@@ -238,7 +239,7 @@ impl Recorder {
         let n = if energies.is_empty() { 0 } else { model.n_q() };
         Self {
             trajectory: Trajectory::with_capacity(names, channels, samples),
-            dofs,
+            points,
             model: (!energies.is_empty()).then(|| model.clone()),
             energies,
             u: vec![0.0; n],
@@ -246,6 +247,7 @@ impl Recorder {
             q0: model.q0.clone(),
             d: scaling.d.clone(),
             time: scaling.scales.time,
+            pins: model.pins.clone(),
             position_rows: model
                 .rows
                 .iter()
@@ -262,12 +264,16 @@ impl Recorder {
         self.trajectory.times.push(t * self.time);
         let (q0, d) = (&self.q0, &self.d);
         let position = |i: usize| q0[i] + u[i] * d[i];
-        for (p, &k) in self.trajectory.positions.iter_mut().zip(&self.dofs) {
-            p.push([position(k), position(k + 1)]);
+        for (p, point) in self.trajectory.positions.iter_mut().zip(&self.points) {
+            p.push(point.position(position));
         }
         for r in &self.position_rows {
             let phi = r.terms.iter().map(|&(i, c)| c * position(i)).sum::<f64>() - r.target;
             self.max_violation = self.max_violation.max(phi.abs());
+        }
+        for p in &self.pins {
+            let [x, y] = p.residual(position);
+            self.max_violation = self.max_violation.max(x.hypot(y));
         }
         if let Some(model) = &self.model {
             for i in 0..self.u.len() {

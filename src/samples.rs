@@ -72,7 +72,8 @@ fn beam_scene(n: usize, youngs_modulus: f64, joint: JointDef) -> Scene {
             "tip".to_string(),
             SensorDef::Node(NodeRef {
                 body: "beam".to_string(),
-                node: -1,
+                node: Some(-1),
+                point: None,
             }),
         )]),
         solver: SolverDef::default(),
@@ -101,7 +102,8 @@ pub fn pendulum(n: usize) -> Scene {
         E_PENDULUM,
         JointDef::Revolute {
             body: "beam".to_string(),
-            node: 0,
+            node: Some(0),
+            point: None,
             ground: Some([0.0, 0.0]),
             to: None,
         },

@@ -2,7 +2,8 @@
 //!
 //! Scales of length `L`, force `F` and time `T = L sqrt(rho A / F)`.
 //! Unknowns `q = D q*`, `t = T t*`, with a diagonal `D`: positions `L`,
-//! ANCF slopes `L / l` (the hat coordinate divided by `L`). The equations
+//! ANCF slopes `L / l` (the hat coordinate divided by `L`), rigid-body
+//! angles 1. The equations
 //! of motion are premultiplied by `D / (L F)` and position constraints by
 //! `1 / L`, so that
 //!
@@ -42,19 +43,24 @@ impl Scales {
 
     /// Custom length `L` (m) and force `F` (N) scales; `T = L sqrt(rho A / F)`
     /// with the mass per length of the model's first beam.
+    ///
+    /// Without beams, `T = sqrt(m L / F)` with the mass `m` of the first
+    /// rigid body (the beam formula with `rho A L` in place of `m`).
     pub fn custom(model: &Model, length: f64, force: f64) -> Result<Self> {
-        let b = model.first_beam().ok_or_else(|| {
-            Error::invalid("solver.scales", "scales need a beam for the time scale")
-        })?;
+        let (time, element) = match (model.first_beam(), model.rigids.first()) {
+            (Some(b), _) => (length * (b.element.rho_a / force).sqrt(), b.element.length),
+            (None, Some(r)) => ((r.mass * length / force).sqrt(), length),
+            (None, None) => return Err(Error::invalid("solver.scales", "the model has no bodies")),
+        };
         let s = Self {
             length,
             force,
-            time: length * (b.element.rho_a / force).sqrt(),
+            time,
         };
         // Extreme but positive inputs can still overflow T or L F, or make
         // L / l_e underflow: reject them here, not as a NaN mid-run.
         let lf = length * force;
-        let d = length / b.element.length;
+        let d = length / element;
         for (what, v) in [
             ("time scale", s.time),
             ("length x force", lf),
@@ -123,21 +129,25 @@ impl Scaling {
             return Self {
                 scales,
                 d: vec![1.0; model.n_q()],
-                c: vec![1.0; model.rows.len()],
+                c: vec![1.0; model.n_constraints()],
             };
         }
         let l = scales.length;
+        let mut d: Vec<f64> = model.length_factor.iter().map(|w| l / w).collect();
+        // Rigid-body angles stay in radians.
+        for &i in &model.angles {
+            d[i] = 1.0;
+        }
+        let rows = model.rows.iter().map(|r| match r.kind {
+            RowKind::Length => 1.0 / l,
+            RowKind::Dimensionless => 1.0,
+        });
+        // Pins are position equations.
+        let pins = std::iter::repeat_n(1.0 / l, 2 * model.pins.len());
         Self {
             scales,
-            d: model.length_factor.iter().map(|w| l / w).collect(),
-            c: model
-                .rows
-                .iter()
-                .map(|r| match r.kind {
-                    RowKind::Length => 1.0 / l,
-                    RowKind::Dimensionless => 1.0,
-                })
-                .collect(),
+            d,
+            c: rows.chain(pins).collect(),
         }
     }
 

@@ -98,6 +98,19 @@ pub enum BodyDef {
         /// Cross-section.
         section: SectionDef,
     },
+    /// A planar rigid body: centre of mass position and angle, constant
+    /// mass matrix `diag(m, m, J)`.
+    Rigid {
+        /// Initial position of the centre of mass (m).
+        position: [f64; 2],
+        /// Initial angle of its local x axis from the global x axis (rad).
+        #[serde(default)]
+        angle: f64,
+        /// Mass (kg), > 0.
+        mass: f64,
+        /// Moment of inertia about the centre of mass (kg m^2), > 0.
+        inertia: f64,
+    },
 }
 
 /// A cross-section: `{"circle": d}` or `{"area": A, "second_moment": I}`.
@@ -115,14 +128,20 @@ pub struct SectionDef {
     pub second_moment: Option<f64>,
 }
 
-/// A node of a named beam; `node` runs `0..=n`, `-1` is the last node.
+/// A point of a named body: a beam node (`node` runs `0..=n`, `-1` is the
+/// last node) or a point of a rigid body in its local coordinates (`point`,
+/// m; the centre of mass when omitted).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeRef {
     /// Body name.
     pub body: String,
-    /// Node index.
-    pub node: i64,
+    /// Node index (beams).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<i64>,
+    /// Local point (rigid bodies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 2]>,
 }
 
 /// A joint definition, tagged by `"type"`.
@@ -136,17 +155,22 @@ pub enum JointDef {
         /// Node index.
         node: i64,
     },
-    /// Node position pinned to a ground point or to another beam's node
-    /// (2 equations); exactly one of `ground` and `to`.
+    /// A point (beam node, or rigid-body point) pinned to a ground point or
+    /// to a point of another body (2 equations); exactly one of `ground` and
+    /// `to`.
     Revolute {
         /// Body name.
         body: String,
-        /// Node index.
-        node: i64,
+        /// Node index (beams).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        node: Option<i64>,
+        /// Local point (rigid bodies; default the centre of mass).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        point: Option<[f64; 2]>,
         /// Ground point (m).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         ground: Option<[f64; 2]>,
-        /// The other beam's node.
+        /// The other body's point.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         to: Option<NodeRef>,
     },

@@ -195,7 +195,7 @@ impl Simulation {
         let e = model.energies(&u, &vec![0.0; u.len()]);
         for s in &model.sensors {
             match s.kind {
-                SensorKind::Position(d) => sensors.push((s.name.clone(), [q[d], q[d + 1]])),
+                SensorKind::Position(p) => sensors.push((s.name.clone(), p.position(|i| q[i]))),
                 SensorKind::Energy(k) => energies.push((s.name.clone(), e.get(k))),
             }
         }

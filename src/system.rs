@@ -29,8 +29,8 @@
 use crate::error::Violation;
 use crate::integrator::Dae;
 use crate::linalg::Pattern;
-use crate::model::Model;
 use crate::model::beam::{Deformation, Mat8, Vec8};
+use crate::model::{Model, Point};
 use crate::scaling::{Scales, Scaling};
 
 /// One element's place in the global system.
@@ -40,6 +40,18 @@ struct ElementSlot {
     dof: usize,
     /// Pattern slots of its 8x8 block, row-major.
     slots: [usize; 64],
+}
+
+/// Pattern slots of one pin's Jacobian entries: per coordinate of each
+/// point, in [`Point::jacobian`]'s order, `[(row0, dof), (row1, dof),
+/// (dof, row0), (dof, row1)]`, and the angle's diagonal slot of a rigid
+/// point for the `Phi_qq lambda` term.
+struct PinSlots {
+    row: usize,
+    a: Vec<[usize; 4]>,
+    b: Vec<[usize; 4]>,
+    a_angle: Option<usize>,
+    b_angle: Option<usize>,
 }
 
 /// The DAE of a [`Model`] under a [`Scaling`].
@@ -55,6 +67,9 @@ pub struct System {
     constraint_vals: Vec<f64>,
     /// `Phi(q0)` of each constraint row (zero to round-off for valid scenes).
     phi0: Vec<f64>,
+    pin_slots: Vec<PinSlots>,
+    /// Jacobian entries of one point (reused, never more than three).
+    point_jacobian: Vec<(usize, [f64; 2])>,
     elements: Vec<ElementSlot>,
     /// Per pattern slot, the factor of the scaling congruence (empty when dimensional).
     slot_scale: Vec<f64>,
@@ -73,7 +88,21 @@ impl System {
     /// Builds the pattern, constant matrices and scaling factors.
     pub fn new(model: Model, scales: Scales) -> Self {
         let scaling = Scaling::new(&model, scales);
-        let (nq, nl) = (model.n_q(), model.rows.len());
+        let (nq, nl) = (model.n_q(), model.n_constraints());
+        let nr = model.rows.len();
+        // The coordinates each pin point touches (their set does not depend
+        // on the state).
+        let mut jac = Vec::with_capacity(3);
+        let pin_dofs: Vec<[Vec<usize>; 2]> = model
+            .pins
+            .iter()
+            .map(|p| {
+                [p.a, p.b].map(|pt| {
+                    pt.jacobian(|i| model.q0[i], &mut jac);
+                    jac.iter().map(|&(d, _)| d).collect()
+                })
+            })
+            .collect();
         let mut elements = Vec::new();
         let mut entries = Vec::new();
         for (bi, b) in model.beams.iter().enumerate() {
@@ -93,7 +122,45 @@ impl System {
                 entries.push((d, nq + r));
             }
         }
+        for (p, dofs) in pin_dofs.iter().enumerate() {
+            for &d in dofs.iter().flatten() {
+                for row in [nq + nr + 2 * p, nq + nr + 2 * p + 1] {
+                    entries.push((row, d));
+                    entries.push((d, row));
+                }
+            }
+        }
         let pattern = Pattern::new(nq + nl, entries);
+        let slot = |i, j| pattern.slot(i, j).expect("entry in the pattern");
+        let pin_slots = model
+            .pins
+            .iter()
+            .zip(&pin_dofs)
+            .enumerate()
+            .map(|(p, (pin, [da, db]))| {
+                let row = nq + nr + 2 * p;
+                let slots = |ds: &Vec<usize>| -> Vec<[usize; 4]> {
+                    ds.iter()
+                        .map(|&d| {
+                            [
+                                slot(row, d),
+                                slot(row + 1, d),
+                                slot(d, row),
+                                slot(d, row + 1),
+                            ]
+                        })
+                        .collect()
+                };
+                let angle = |pt: &Point| pt.curvature(|i| model.q0[i]).map(|(d, _)| slot(d, d));
+                PinSlots {
+                    row: nr + 2 * p,
+                    a: slots(da),
+                    b: slots(db),
+                    a_angle: angle(&pin.a),
+                    b_angle: angle(&pin.b),
+                }
+            })
+            .collect();
         let elements: Vec<ElementSlot> = elements
             .into_iter()
             .map(|(beam, dof)| {
@@ -122,8 +189,14 @@ impl System {
         }
         for (r, row) in model.rows.iter().enumerate() {
             for &(d, c) in &row.terms {
-                constraint_vals[pattern.slot(nq + r, d).expect("in pattern")] += c;
-                constraint_vals[pattern.slot(d, nq + r).expect("in pattern")] += c;
+                constraint_vals[slot(nq + r, d)] += c;
+                constraint_vals[slot(d, nq + r)] += c;
+            }
+        }
+        for b in &model.rigids {
+            let o = b.offset;
+            for (i, m) in [(o, b.mass), (o + 1, b.mass), (o + 2, b.inertia)] {
+                mass_vals[slot(i, i)] += m;
             }
         }
         let (slot_scale, row_scale) = if scales.is_identity() {
@@ -146,6 +219,8 @@ impl System {
             bending_vals,
             constraint_vals,
             phi0: model.rows.iter().map(|r| r.residual(&model.q0)).collect(),
+            pin_slots,
+            point_jacobian: jac,
             elements,
             slot_scale,
             row_scale,
@@ -232,7 +307,7 @@ impl Dae for System {
     }
 
     fn n_lambda(&self) -> usize {
-        self.model.rows.len()
+        self.model.n_constraints()
     }
 
     fn pattern(&self) -> &Pattern {
@@ -277,6 +352,27 @@ impl Dae for System {
             // Phi(q0 + u) = Phi(q0) + Phi_q u: the rows are linear.
             r[nq + k] = self.phi0[k] + row.terms.iter().map(|&(d, c)| c * self.q[d]).sum::<f64>();
         }
+        for b in &self.model.rigids {
+            let o = b.offset;
+            r[o] += b.mass * self.a[o];
+            r[o + 1] += b.mass * self.a[o + 1];
+            r[o + 2] += b.inertia * self.a[o + 2];
+        }
+        // Pins: Phi = r_a - r_b at q = q0 + u, and Phi_q^T lambda.
+        let (q0, u) = (&self.model.q0, &self.q);
+        let at = |i: usize| q0[i] + u[i];
+        for (pin, s) in self.model.pins.iter().zip(&self.pin_slots) {
+            let phi = pin.residual(at);
+            let l = [self.lambda[s.row], self.lambda[s.row + 1]];
+            r[nq + s.row] = phi[0];
+            r[nq + s.row + 1] = phi[1];
+            for (point, sign) in [(&pin.a, 1.0), (&pin.b, -1.0)] {
+                point.jacobian(at, &mut self.point_jacobian);
+                for &(d, dr) in &self.point_jacobian {
+                    r[d] += sign * (dr[0] * l[0] + dr[1] * l[1]);
+                }
+            }
+        }
         if !self.row_scale.is_empty() {
             for (ri, f) in r.iter_mut().zip(&self.row_scale) {
                 *ri *= f;
@@ -288,13 +384,17 @@ impl Dae for System {
         &mut self,
         _t: f64,
         q: &[f64],
-        _lambda: &[f64],
+        lambda: &[f64],
         c_mass: f64,
         c_stiff: f64,
         vals: &mut [f64],
     ) {
-        // Linear joints: Phi_qq = 0, so lambda adds no tangent term.
+        // Linear rows: Phi_qq = 0; pins add their Jacobian and, through the
+        // rigid angles, Phi_qq lambda.
         self.unscale_coordinates(q);
+        for (r, l) in lambda.iter().enumerate() {
+            self.lambda[r] = l * self.scaling.lambda_factor(r);
+        }
         let c_mass = c_mass / self.scaling.scales.time.powi(2);
         for (k, v) in vals.iter_mut().enumerate() {
             *v = c_mass * self.mass_vals[k]
@@ -308,6 +408,26 @@ impl Dae for System {
                 let t = el.axial_tangent(&el.axial_state(&d));
                 for (k, &s) in e.slots.iter().enumerate() {
                     vals[s] += c_stiff * t[(k / 8, k % 8)];
+                }
+            }
+        }
+        let (q0, u) = (&self.model.q0, &self.q);
+        let at = |i: usize| q0[i] + u[i];
+        for (pin, s) in self.model.pins.iter().zip(&self.pin_slots) {
+            let l = [self.lambda[s.row], self.lambda[s.row + 1]];
+            for (point, sign, slots, angle) in [
+                (&pin.a, 1.0, &s.a, s.a_angle),
+                (&pin.b, -1.0, &s.b, s.b_angle),
+            ] {
+                point.jacobian(at, &mut self.point_jacobian);
+                for (&(_, dr), sl) in self.point_jacobian.iter().zip(slots) {
+                    vals[sl[0]] += sign * dr[0];
+                    vals[sl[1]] += sign * dr[1];
+                    vals[sl[2]] += sign * dr[0];
+                    vals[sl[3]] += sign * dr[1];
+                }
+                if let (Some(slot), Some((_, c))) = (angle, point.curvature(at)) {
+                    vals[slot] += c_stiff * sign * (c[0] * l[0] + c[1] * l[1]);
                 }
             }
         }

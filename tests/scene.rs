@@ -174,7 +174,7 @@ fn minus_one_is_the_last_node() {
     assert_eq!(last, ten);
     assert_eq!(
         last.sensors[0].kind,
-        flexmb::model::SensorKind::Position(last.beams[0].node_dof(10))
+        flexmb::model::SensorKind::Position(flexmb::model::Point::Node(last.beams[0].node_dof(10)))
     );
     assert_ne!(last, build(&with_node(0)).unwrap());
 }
@@ -236,8 +236,8 @@ fn unknown_key_in_a_body() {
     let m = parse_error(&scene_with(|v| beam(v)["densty"] = json!(8030.0)));
     assert_contains(&m, "unknown field `densty`");
     assert_contains(&m, "`density`");
-    let m = parse_error(&scene_with(|v| beam(v)["type"] = json!("rigid")));
-    assert_contains(&m, "unknown variant `rigid`");
+    let m = parse_error(&scene_with(|v| beam(v)["type"] = json!("rigd")));
+    assert_contains(&m, "unknown variant `rigd`");
     let m = parse_error(&scene_with(|v| beam(v)["section"]["radius"] = json!(0.01)));
     assert_contains(&m, "unknown field `radius`");
 }

@@ -8,8 +8,9 @@ use flexmb::{Error, samples, simulation};
 
 fn set_modulus(scene: &mut Scene, e: f64) {
     for b in scene.bodies.values_mut() {
-        let BodyDef::AncfBeam { youngs_modulus, .. } = b;
-        *youngs_modulus = e;
+        if let BodyDef::AncfBeam { youngs_modulus, .. } = b {
+            *youngs_modulus = e;
+        }
     }
 }
 
@@ -110,9 +111,10 @@ fn very_soft_pendulum_stops_with_a_strain_error() {
 fn scaled_cantilever(k: f64, g: f64, scales: ScalesDef) -> Scene {
     let mut s = samples::cantilever(10);
     s.gravity = Some([0.0, -g]);
-    let BodyDef::AncfBeam { end, section, .. } = s.bodies.get_mut("beam").unwrap();
-    *end = [k * samples::LENGTH, 0.0];
-    section.circle = Some(k * samples::DIAMETER);
+    if let Some(BodyDef::AncfBeam { end, section, .. }) = s.bodies.get_mut("beam") {
+        *end = [k * samples::LENGTH, 0.0];
+        section.circle = Some(k * samples::DIAMETER);
+    }
     s.solver.scales = scales;
     s
 }

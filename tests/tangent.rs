@@ -100,3 +100,36 @@ fn pendulum_tangent_matches_finite_differences() {
         check(&samples::pendulum(4), s, 1e5);
     }
 }
+
+#[test]
+fn rigid_link_with_beam_tangent_matches_finite_differences() {
+    // A rigid link pinned to ground at a local point, carrying a beam on a
+    // second local point: pin Jacobians, the rigid mass and the
+    // Phi_qq lambda term of the angles.
+    let phi: f64 = -1.2;
+    let (c, s) = (phi.cos(), phi.sin());
+    let end = [0.6 * c, 0.6 * s];
+    let text = serde_json::json!({
+        "gravity": [0.0, -9.8],
+        "bodies": {
+            "link": {"type": "rigid", "position": [0.3 * c, 0.3 * s], "angle": phi, "mass": 1.5, "inertia": 0.05},
+            "beam": {"type": "ancf_beam", "start": end, "end": [end[0] + 0.5, end[1]], "elements": 2,
+                     "density": 8030.0, "youngs_modulus": 193e7, "section": {"circle": 0.02}}
+        },
+        "joints": [
+            {"type": "revolute", "body": "link", "point": [-0.3, 0.0], "ground": [0.0, 0.0]},
+            {"type": "revolute", "body": "beam", "node": 0, "to": {"body": "link", "point": [0.3, 0.0]}}
+        ]
+    })
+    .to_string();
+    let scene = Scene::from_json(&text).unwrap();
+    for s in [
+        ScalesDef::None,
+        ScalesDef::Custom {
+            length: 0.4,
+            force: 3.0,
+        },
+    ] {
+        check(&scene, s, 1e5);
+    }
+}

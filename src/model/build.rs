@@ -5,7 +5,9 @@ use std::collections::BTreeMap;
 use std::f64::consts::PI;
 
 use super::joint::{fix_pair, tie_pair};
-use super::{AncfElement, Beam, ConstraintRow, Model, RowKind, Sensor, SensorKind};
+use super::{
+    AncfElement, Beam, ConstraintRow, Model, Pin, Point, RigidBody, RowKind, Sensor, SensorKind,
+};
 use crate::error::{Error, Result};
 use crate::scene::{
     BodyDef, HhtDef, JointDef, LoadDef, NewmarkDef, NodeRef, ReferenceDef, ScalesDef, Scene,
@@ -76,7 +78,10 @@ fn beam(name: &str, def: &BodyDef, offset: usize) -> Result<Beam> {
         density,
         youngs_modulus,
         section: sec,
-    } = def;
+    } = def
+    else {
+        unreachable!("beam() is called for beams only");
+    };
     let loc = format!("bodies.{name}");
     let start = finite2(&format!("{loc}.start"), *start)?;
     let end = finite2(&format!("{loc}.end"), *end)?;
@@ -107,40 +112,69 @@ fn beam(name: &str, def: &BodyDef, offset: usize) -> Result<Beam> {
     })
 }
 
-/// Resolves body names and node indices.
+/// A body of the scene, by kind and index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum BodyIndex {
+    Beam(usize),
+    Rigid(usize),
+}
+
+/// What a scene point resolves to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Attachment {
+    /// `(beam index, node index)`.
+    Node(usize, usize),
+    /// `(rigid body index, local point)`.
+    Rigid(usize, [f64; 2]),
+}
+
+/// Resolves body names, node indices and body points.
 struct Resolver<'a> {
     beams: &'a [Beam],
-    index: BTreeMap<&'a str, usize>,
+    rigids: &'a [RigidBody],
+    index: BTreeMap<&'a str, BodyIndex>,
 }
 
 impl<'a> Resolver<'a> {
-    fn new(beams: &'a [Beam]) -> Self {
+    fn new(beams: &'a [Beam], rigids: &'a [RigidBody]) -> Self {
         let index = beams
             .iter()
             .enumerate()
-            .map(|(k, b)| (b.name.as_str(), k))
+            .map(|(k, b)| (b.name.as_str(), BodyIndex::Beam(k)))
+            .chain(
+                rigids
+                    .iter()
+                    .enumerate()
+                    .map(|(k, r)| (r.name.as_str(), BodyIndex::Rigid(k))),
+            )
             .collect();
-        Self { beams, index }
+        Self {
+            beams,
+            rigids,
+            index,
+        }
     }
 
-    fn body(&self, location: &str, name: &str) -> Result<&'a Beam> {
-        self.index
-            .get(name)
-            .map(|&k| &self.beams[k])
-            .ok_or_else(|| {
-                let known: Vec<&str> = self.index.keys().copied().collect();
-                Error::invalid(
-                    format!("{location}.body"),
-                    format!("unknown body '{name}' (bodies: {})", known.join(", ")),
-                )
-            })
+    fn body(&self, location: &str, name: &str) -> Result<BodyIndex> {
+        self.index.get(name).copied().ok_or_else(|| {
+            let known: Vec<&str> = self.index.keys().copied().collect();
+            Error::invalid(
+                format!("{location}.body"),
+                format!("unknown body '{name}' (bodies: {})", known.join(", ")),
+            )
+        })
     }
 
-    /// `(beam index, node index)`.
+    /// `(beam index, node index)` of a beam node.
     fn node(&self, location: &str, body: &str, node: i64) -> Result<(usize, usize)> {
-        let b = self.body(location, body)?;
-        let n = b.elements as i64;
-        let k = match node {
+        let BodyIndex::Beam(k) = self.body(location, body)? else {
+            return Err(Error::invalid(
+                format!("{location}.body"),
+                format!("'{body}' is a rigid body: this applies to beam nodes only"),
+            ));
+        };
+        let n = self.beams[k].elements as i64;
+        let i = match node {
             -1 => n,
             0.. if node <= n => node,
             _ => {
@@ -152,15 +186,55 @@ impl<'a> Resolver<'a> {
                 ));
             }
         };
-        Ok((self.index[body], k as usize))
+        Ok((k, i as usize))
     }
 
-    fn node_ref(&self, location: &str, r: &NodeRef) -> Result<(usize, usize)> {
-        self.node(location, &r.body, r.node)
+    /// A beam node (`node` given) or a rigid-body point (`point`, default
+    /// the centre of mass).
+    fn attachment(
+        &self,
+        location: &str,
+        body: &str,
+        node: Option<i64>,
+        point: Option<[f64; 2]>,
+    ) -> Result<Attachment> {
+        match (self.body(location, body)?, node, point) {
+            (BodyIndex::Beam(_), Some(n), None) => {
+                let (b, i) = self.node(location, body, n)?;
+                Ok(Attachment::Node(b, i))
+            }
+            (BodyIndex::Beam(_), _, _) => Err(Error::invalid(
+                format!("{location}.node"),
+                format!("'{body}' is a beam: give its \"node\" (and no \"point\")"),
+            )),
+            (BodyIndex::Rigid(k), None, p) => {
+                let p = finite2(&format!("{location}.point"), p.unwrap_or([0.0, 0.0]))?;
+                Ok(Attachment::Rigid(k, p))
+            }
+            (BodyIndex::Rigid(_), Some(_), _) => Err(Error::invalid(
+                format!("{location}.node"),
+                format!("'{body}' is a rigid body: give a local \"point\", not a \"node\""),
+            )),
+        }
+    }
+
+    fn attachment_ref(&self, location: &str, r: &NodeRef) -> Result<Attachment> {
+        self.attachment(location, &r.body, r.node, r.point)
     }
 
     fn dof(&self, (b, node): (usize, usize)) -> usize {
         self.beams[b].node_dof(node)
+    }
+
+    /// The joint point of an attachment.
+    fn point(&self, a: Attachment) -> Point {
+        match a {
+            Attachment::Node(b, i) => Point::Node(self.dof((b, i))),
+            Attachment::Rigid(k, local) => Point::Rigid {
+                dof: self.rigids[k].offset,
+                local,
+            },
+        }
     }
 }
 
@@ -170,7 +244,7 @@ impl<'a> Resolver<'a> {
 /// node is caught by the position alone.)
 struct Connectivity {
     parent: Vec<usize>,
-    key: BTreeMap<(usize, usize), usize>,
+    key: BTreeMap<String, usize>,
 }
 
 impl Connectivity {
@@ -181,9 +255,15 @@ impl Connectivity {
         }
     }
 
-    fn id(&mut self, node: (usize, usize)) -> usize {
+    fn id(&mut self, a: Attachment) -> usize {
+        let key = match a {
+            Attachment::Node(b, i) => format!("beam {b} node {i}"),
+            Attachment::Rigid(k, p) => {
+                format!("rigid {k} point {:x} {:x}", p[0].to_bits(), p[1].to_bits())
+            }
+        };
         let next = self.parent.len();
-        let id = *self.key.entry(node).or_insert(next);
+        let id = *self.key.entry(key).or_insert(next);
         if id == next {
             self.parent.push(id);
         }
@@ -213,15 +293,22 @@ fn over(location: &str, message: String) -> Error {
     }
 }
 
-fn joints(scene: &Scene, res: &Resolver, q0: &[f64], scale: f64) -> Result<Vec<ConstraintRow>> {
-    let mut rows = Vec::new();
+/// The constraint equations of the scene's joints: linear rows for beam
+/// nodes and ground points, pins for joints involving a rigid-body point.
+fn joints(
+    scene: &Scene,
+    res: &Resolver,
+    q0: &[f64],
+    scale: f64,
+) -> Result<(Vec<ConstraintRow>, Vec<Pin>)> {
+    let (mut rows, mut pins) = (Vec::new(), Vec::new());
     let mut conn = Connectivity::new();
     for (j, def) in scene.joints.iter().enumerate() {
         let loc = format!("joints[{j}]");
-        let new_rows: Vec<ConstraintRow> = match def {
+        let (new_rows, pin): (Vec<ConstraintRow>, Option<Pin>) = match def {
             JointDef::Clamp { body, node } => {
                 let n = res.node(&loc, body, *node)?;
-                let id = conn.id(n);
+                let id = conn.id(Attachment::Node(n.0, n.1));
                 if !conn.join(id, 0) {
                     return Err(over(
                         &loc,
@@ -236,68 +323,84 @@ fn joints(scene: &Scene, res: &Resolver, q0: &[f64], scale: f64) -> Result<Vec<C
                     RowKind::Dimensionless,
                     j,
                 ));
-                r
+                (r, None)
             }
             JointDef::Revolute {
                 body,
                 node,
+                point,
                 ground,
                 to,
             } => {
-                let a = res.node(&loc, body, *node)?;
+                let a = res.attachment(&loc, body, *node, *point)?;
                 let ia = conn.id(a);
-                let (partner, pair) = match (ground, to) {
-                    (Some(p), None) => {
-                        let p = finite2(&format!("{loc}.ground"), *p)?;
-                        (0, fix_pair(res.dof(a), p, RowKind::Length, j))
-                    }
+                let (partner, b) = match (ground, to) {
+                    (Some(p), None) => (0, Point::Ground(finite2(&format!("{loc}.ground"), *p)?)),
                     (None, Some(other)) => {
-                        let b = res.node_ref(&format!("{loc}.to"), other)?;
+                        let b = res.attachment_ref(&format!("{loc}.to"), other)?;
                         if b == a {
                             return Err(Error::invalid(
                                 format!("{loc}.to"),
-                                "a revolute joint needs two different nodes",
+                                "a revolute joint needs two different nodes or points",
                             ));
                         }
-                        (conn.id(b), tie_pair(res.dof(a), res.dof(b), j))
+                        (conn.id(b), res.point(b))
                     }
                     _ => {
                         return Err(Error::invalid(
                             &loc,
-                            r#"a revolute joint needs exactly one of "ground": [x, y] and "to": {"body", "node"}"#,
+                            r#"a revolute joint needs exactly one of "ground": [x, y] and "to": {"body", "node" or "point"}"#,
                         ));
                     }
                 };
                 if !conn.join(ia, partner) {
+                    let what = match a {
+                        Attachment::Node(_, i) => format!("node {i}"),
+                        Attachment::Rigid(_, p) => format!("point {p:?}"),
+                    };
                     return Err(over(
                         &loc,
-                        format!(
-                            "'{body}' node {} is already tied there by earlier joints",
-                            a.1
-                        ),
+                        format!("'{body}' {what} is already tied there by earlier joints"),
                     ));
                 }
-                pair.to_vec()
+                match (res.point(a), b) {
+                    (Point::Node(da), Point::Ground(p)) => {
+                        (fix_pair(da, p, RowKind::Length, j).to_vec(), None)
+                    }
+                    (Point::Node(da), Point::Node(db)) => (tie_pair(da, db, j).to_vec(), None),
+                    (pa, pb) => (
+                        Vec::new(),
+                        Some(Pin {
+                            a: pa,
+                            b: pb,
+                            joint: j,
+                        }),
+                    ),
+                }
             }
         };
-        for r in &new_rows {
-            let v = r.residual(q0);
-            if r.kind == RowKind::Length && v.abs() > INITIAL_VIOLATION_TOL * scale {
-                let (field, fix) = match def {
-                    JointDef::Revolute { to: Some(_), .. } => {
-                        ("to", "the two nodes must coincide at rest")
-                    }
-                    _ => ("ground", "place the ground point at the node"),
-                };
-                return Err(Error::invalid(
-                    format!("{loc}.{field}"),
-                    format!("the joint is violated by {v:.3e} m at the initial state: {fix}"),
-                ));
-            }
+        let violation = new_rows
+            .iter()
+            .filter(|r| r.kind == RowKind::Length)
+            .map(|r| r.residual(q0).abs())
+            .chain(pin.iter().flat_map(|p| p.residual(|i| q0[i]).map(f64::abs)))
+            .fold(0.0, f64::max);
+        if violation > INITIAL_VIOLATION_TOL * scale {
+            let (field, fix) = match def {
+                JointDef::Revolute { to: Some(_), .. } => {
+                    ("to", "the two points must coincide at rest")
+                }
+                _ => ("ground", "place the ground point at the body's point"),
+            };
+            return Err(Error::invalid(
+                format!("{loc}.{field}"),
+                format!("the joint is violated by {violation:.3e} m at the initial state: {fix}"),
+            ));
         }
         rows.extend(new_rows);
+        pins.extend(pin);
     }
-    Ok(rows)
+    Ok((rows, pins))
 }
 
 fn external_force(
@@ -311,6 +414,10 @@ fn external_force(
     }
     let mut f = vec![0.0; n_q];
     if let Some(g) = gravity {
+        for r in res.rigids {
+            f[r.offset] += r.mass * g[0];
+            f[r.offset + 1] += r.mass * g[1];
+        }
         for b in res.beams {
             let fe = b.element.gravity(g);
             for k in 0..b.elements {
@@ -420,12 +527,40 @@ impl Model {
         if scene.bodies.is_empty() {
             return Err(Error::invalid("bodies", "the scene has no bodies"));
         }
-        let mut beams = Vec::with_capacity(scene.bodies.len());
+        let (mut beams, mut rigids) = (Vec::new(), Vec::new());
         let mut offset = 0;
+        let mut start = vec![];
         for (name, def) in &scene.bodies {
-            let b = beam(name, def, offset)?;
-            offset += b.ndof();
-            beams.push(b);
+            match def {
+                BodyDef::AncfBeam { .. } => {
+                    let b = beam(name, def, offset)?;
+                    offset += b.ndof();
+                    beams.push(b);
+                }
+                BodyDef::Rigid {
+                    position,
+                    angle,
+                    mass,
+                    inertia,
+                } => {
+                    let loc = format!("bodies.{name}");
+                    let p = finite2(&format!("{loc}.position"), *position)?;
+                    if !angle.is_finite() {
+                        return Err(Error::invalid(
+                            format!("{loc}.angle"),
+                            format!("must be finite, got {angle}"),
+                        ));
+                    }
+                    rigids.push(RigidBody {
+                        name: name.clone(),
+                        offset,
+                        mass: positive(&format!("{loc}.mass"), *mass)?,
+                        inertia: positive(&format!("{loc}.inertia"), *inertia)?,
+                    });
+                    start.push([p[0], p[1], *angle]);
+                    offset += 3;
+                }
+            }
         }
         let mut q0 = vec![0.0; offset];
         let mut length_factor = vec![1.0; offset];
@@ -444,9 +579,15 @@ impl Model {
                 length_factor[d + 3] = l;
             }
         }
-        let res = Resolver::new(&beams);
-        let scale = super::longest(&beams);
-        let rows = joints(scene, &res, &q0, scale)?;
+        for (r, x) in rigids.iter().zip(&start) {
+            q0[r.offset..r.offset + 3].copy_from_slice(x);
+            length_factor[r.offset + 2] = r.radius();
+        }
+        let angles = rigids.iter().map(|r| r.offset + 2).collect();
+        let res = Resolver::new(&beams, &rigids);
+        let scale =
+            super::longest(&beams).max(rigids.iter().map(RigidBody::radius).fold(0.0, f64::max));
+        let (rows, pins) = joints(scene, &res, &q0, scale)?;
         // Zero gravity is no gravity: no force vector, no gravity pass.
         let gravity = scene
             .gravity
@@ -466,7 +607,7 @@ impl Model {
                 }
                 let kind = match def {
                     SensorDef::Node(r) => {
-                        SensorKind::Position(res.dof(res.node_ref(&format!("sensors.{name}"), r)?))
+                        SensorKind::Position(res.point(res.attachment_ref(&format!("sensors.{name}"), r)?))
                     }
                     SensorDef::Energy(k) => SensorKind::Energy(*k),
                 };
@@ -482,9 +623,12 @@ impl Model {
         let solver = solver(&scene.solver)?;
         Ok(Model {
             beams,
+            rigids,
+            angles,
             q0,
             length_factor,
             rows,
+            pins,
             external_force,
             gravity,
             sensors,

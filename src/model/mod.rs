@@ -7,7 +7,7 @@ mod build;
 pub mod joint;
 
 pub use beam::AncfElement;
-pub use joint::{ConstraintRow, RowKind};
+pub use joint::{ConstraintRow, Pin, Point, RowKind};
 
 use crate::scene::{EnergyKind, SolverDef};
 
@@ -49,11 +49,34 @@ impl Beam {
     }
 }
 
+/// A planar rigid body: coordinates `(x, y, theta)` of its centre of mass
+/// and orientation, at `offset .. offset + 3`; constant mass matrix
+/// `diag(m, m, J)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigidBody {
+    /// Body name from the scene.
+    pub name: String,
+    /// First global coordinate.
+    pub offset: usize,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Moment of inertia about the centre of mass (kg m^2).
+    pub inertia: f64,
+}
+
+impl RigidBody {
+    /// Radius of gyration `sqrt(J / m)` (m): the length that turns an angle
+    /// into a displacement for Newton's convergence test.
+    pub fn radius(&self) -> f64 {
+        (self.inertia / self.mass).sqrt()
+    }
+}
+
 /// What a sensor records.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SensorKind {
-    /// The position of a node: global index of its x coordinate (y follows).
-    Position(usize),
+    /// The position of a point: a beam node or a rigid-body point.
+    Position(Point),
     /// An energy of the whole system.
     Energy(EnergyKind),
 }
@@ -106,8 +129,15 @@ pub struct Model {
     /// the beam's element length for slopes (the paper's hat coordinates;
     /// meshes are uniform).
     pub length_factor: Vec<f64>,
-    /// Constraint equations of all joints, in joint order.
+    /// Rigid bodies, in the scene's body order.
+    pub rigids: Vec<RigidBody>,
+    /// Coordinates that are angles (rigid bodies): not scaled by lengths.
+    pub angles: Vec<usize>,
+    /// Linear constraint equations (beam joints), in joint order.
     pub rows: Vec<ConstraintRow>,
+    /// Revolute joints involving a rigid-body point: two equations each,
+    /// numbered after `rows`.
+    pub pins: Vec<Pin>,
     /// Constant external generalised force (gravity and point loads), or
     /// `None` when the scene has neither.
     pub external_force: Option<Vec<f64>>,
@@ -128,7 +158,17 @@ impl Model {
     /// A length characteristic of the model (m): the longest beam. Newton's
     /// convergence test is relative to it, so it behaves alike at every scale.
     pub fn characteristic_length(&self) -> f64 {
-        longest(&self.beams)
+        let rigid = self
+            .rigids
+            .iter()
+            .map(RigidBody::radius)
+            .fold(0.0, f64::max);
+        longest(&self.beams).max(rigid)
+    }
+
+    /// Number of constraint equations: linear rows, then two per pin.
+    pub fn n_constraints(&self) -> usize {
+        self.rows.len() + 2 * self.pins.len()
     }
 
     /// Energies of the physical state with displacements `u = q - q0` and
@@ -144,6 +184,10 @@ impl Model {
                 let def = beam::Deformation::of_displacement(&x, b.element.length, b.direction);
                 e.strain += b.element.strain_energy(&def);
             }
+        }
+        for r in &self.rigids {
+            let w = &v[r.offset..r.offset + 3];
+            e.kinetic += 0.5 * (r.mass * (w[0] * w[0] + w[1] * w[1]) + r.inertia * w[2] * w[2]);
         }
         if let Some(f) = &self.external_force {
             e.potential = -f.iter().zip(u).map(|(f, u)| f * u).sum::<f64>();

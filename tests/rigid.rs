@@ -1,0 +1,182 @@
+//! Rigid bodies and revolute joints between any two points: the rigid
+//! pendulum's small-amplitude period, a rigid link carrying a flexible beam,
+//! the non-dimensional path, and the input checks.
+
+use flexmb::scene::Scene;
+use flexmb::{Error, Model, simulation};
+use serde_json::{Value, json};
+
+const G: f64 = 9.8;
+const L: f64 = 1.0;
+const MASS: f64 = 2.0;
+
+/// A uniform rod of length L pinned at one end, released at rest at angle
+/// `theta0` from the downward vertical. Local x runs along the rod; the pin
+/// is at local (-L/2, 0).
+fn rod(theta0: f64) -> Value {
+    let phi = -std::f64::consts::FRAC_PI_2 + theta0;
+    json!({
+        "gravity": [0.0, -G],
+        "bodies": {"rod": {"type": "rigid", "position": [0.5 * L * phi.cos(), 0.5 * L * phi.sin()],
+                           "angle": phi, "mass": MASS, "inertia": MASS * L * L / 12.0}},
+        "joints": [{"type": "revolute", "body": "rod", "point": [-0.5 * L, 0.0], "ground": [0.0, 0.0]}],
+        "sensors": {"tip": {"body": "rod", "point": [0.5 * L, 0.0]}, "com": {"body": "rod"}},
+        "solver": {"end_time": 5.0, "step": 1e-3, "newmark": {"beta": 0.25, "gamma": 0.5}}
+    })
+}
+
+fn scene(v: &Value) -> Scene {
+    Scene::from_json(&v.to_string()).unwrap()
+}
+
+/// Mean period of upward zero crossings of the com's x.
+fn period(run: &simulation::Run) -> f64 {
+    let x: Vec<f64> = run
+        .trajectory
+        .sensor("com")
+        .unwrap()
+        .iter()
+        .map(|p| p[0])
+        .collect();
+    let t = &run.trajectory.times;
+    let c: Vec<f64> = (1..x.len())
+        .filter(|&k| x[k - 1] < 0.0 && x[k] >= 0.0)
+        .map(|k| t[k - 1] + (t[k] - t[k - 1]) * (-x[k - 1] / (x[k] - x[k - 1])))
+        .collect();
+    assert!(c.len() >= 3, "{c:?}");
+    (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64
+}
+
+#[test]
+fn rigid_pendulum_has_the_compound_pendulum_period() {
+    // 2 pi sqrt(2 L / (3 g)); amplitude 0.01 rad lengthens it by
+    // theta0^2 / 16 = 6e-6, the trapezoidal rule by (omega h)^2 / 12 = 1e-6.
+    let run = simulation::run(&scene(&rod(0.01))).unwrap();
+    let exact = 2.0 * std::f64::consts::PI * (2.0 * L / (3.0 * G)).sqrt();
+    let p = period(&run);
+    assert!(((p - exact) / exact).abs() < 1e-4, "period {p} vs {exact}");
+    assert!(
+        run.max_constraint_violation < 1e-9,
+        "{:e}",
+        run.max_constraint_violation
+    );
+}
+
+/// Largest |E(t) - E(0)| (J) of the 1 rad rod with HHT-alpha.
+fn energy_drift(h: f64) -> f64 {
+    let mut v = rod(1.0);
+    v["sensors"]["energy"] = json!({"energy": "total"});
+    v["solver"]["step"] = json!(h);
+    v["solver"]["newmark"] = Value::Null;
+    v["solver"]["hht"] = json!({"alpha": -0.05});
+    // Full Newton: its quadratic convergence leaves no iteration error, so
+    // the drift is the integrator's alone. (Modified Newton stops at
+    // |dq| <= 1e-10 L, whose acceleration noise 1e-10 L / (beta h^2) grows
+    // as h shrinks: 9e-4 J at h = 5e-4 s, measured.)
+    v["solver"]["jacobian"] = json!("full");
+    let run = simulation::run(&scene(&v)).unwrap();
+    let e = run.trajectory.channel("energy").unwrap();
+    e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn rigid_pendulum_energy_error_is_second_order_and_bounded() {
+    // A rigid body has no non-conservative force, and HHT's energy error on
+    // the constrained motion is O(h^2) (measured: 2.3e-5 J at 1e-3 s,
+    // 5.7e-6 J at 5e-4 s): halving h divides it by about 4.
+    let (e1, e2) = (energy_drift(1e-3), energy_drift(5e-4));
+    let scale = MASS * G * L / 2.0;
+    assert!(e1 < 1e-3 * scale, "drift {e1} J of {scale} J");
+    let ratio = e1 / e2;
+    assert!(ratio > 3.5 && ratio < 4.5, "drift {e1} / {e2} = {ratio}");
+}
+
+#[test]
+fn non_dimensional_path_equals_the_dimensional_one_for_a_rigid_pendulum() {
+    // Full Newton, as the paths' modified-Newton refresh decisions could
+    // differ by round-off (see the energy test).
+    let mut base = rod(0.5);
+    base["solver"]["jacobian"] = json!("full");
+    let dim = simulation::run(&scene(&base)).unwrap();
+    let mut v = base.clone();
+    v["solver"]["scales"] = json!({"length": 0.7, "force": 13.0});
+    let nd = simulation::run(&scene(&v)).unwrap();
+    let (a, b) = (
+        dim.trajectory.sensor("tip").unwrap(),
+        nd.trajectory.sensor("tip").unwrap(),
+    );
+    let diff = a
+        .iter()
+        .zip(b)
+        .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]))
+        .fold(0.0, f64::max);
+    assert!(diff < 1e-9, "{diff:e}");
+}
+
+#[test]
+fn rigid_link_carries_a_flexible_beam() {
+    // A stiff steel beam hanging from the tip of a swinging rigid link:
+    // the pins hold, the run stays finite.
+    let mut v = rod(0.3);
+    v["bodies"]["beam"] = json!({"type": "ancf_beam", "start": [0.5 * 0.3_f64.sin() * 2.0, -(0.3_f64.cos())],
+        "end": [0.5 * 0.3_f64.sin() * 2.0, -(0.3_f64.cos()) - 0.5], "elements": 4, "density": 8030.0,
+        "youngs_modulus": 193e9, "section": {"circle": 0.02}});
+    v["joints"].as_array_mut().unwrap().push(json!(
+        {"type": "revolute", "body": "beam", "node": 0, "to": {"body": "rod", "point": [0.5, 0.0]}}));
+    v["solver"] = json!({"end_time": 1.0, "step": 1e-3});
+    let run = simulation::run(&scene(&v)).unwrap();
+    assert!(
+        run.max_constraint_violation < 1e-9,
+        "{:e}",
+        run.max_constraint_violation
+    );
+    let tip = run.trajectory.sensor("tip").unwrap();
+    assert!(tip.iter().flatten().all(|x| x.is_finite()));
+    // It swings: the link's tip moves by centimetres.
+    let dx = tip
+        .iter()
+        .map(|p| (p[0] - tip[0][0]).abs())
+        .fold(0.0, f64::max);
+    assert!(dx > 0.05, "{dx}");
+}
+
+#[track_caller]
+fn invalid(v: &Value) -> (String, String) {
+    match Model::from_scene(&scene(v)) {
+        Err(Error::InvalidScene { location, message }) => (location, message),
+        other => panic!("expected an invalid-scene error, got {other:?}"),
+    }
+}
+
+#[test]
+fn rigid_body_input_is_checked() {
+    let mut v = rod(0.1);
+    v["bodies"]["rod"]["mass"] = json!(0.0);
+    assert_eq!(invalid(&v).0, "bodies.rod.mass");
+    let mut v = rod(0.1);
+    v["bodies"]["rod"]["inertia"] = json!(-1.0);
+    assert_eq!(invalid(&v).0, "bodies.rod.inertia");
+    let mut v = rod(0.1);
+    v["joints"][0]["node"] = json!(0);
+    let (loc, m) = invalid(&v);
+    assert_eq!(loc, "joints[0].node");
+    assert!(m.contains("rigid body"), "{m}");
+    let mut v = rod(0.1);
+    v["joints"][0]["point"] = json!([0.5, 0.0]);
+    let (loc, m) = invalid(&v);
+    assert_eq!(loc, "joints[0].ground");
+    assert!(m.contains("violated"), "{m}");
+    let mut v = rod(0.1);
+    v["joints"] = json!([{"type": "clamp", "body": "rod", "node": 0}]);
+    assert!(invalid(&v).1.contains("beam nodes only"));
+    let mut v = rod(0.1);
+    v["loads"] = json!([{"type": "point", "body": "rod", "node": 0, "force": [1.0, 0.0]}]);
+    assert!(invalid(&v).1.contains("beam nodes only"));
+    let mut v = rod(0.1);
+    v["joints"].as_array_mut().unwrap().push(json!(
+        {"type": "revolute", "body": "rod", "point": [-0.5, 0.0], "ground": [0.0, 0.0]}));
+    match Model::from_scene(&scene(&v)) {
+        Err(Error::OverConstrained { location, .. }) => assert_eq!(location, "joints[1]"),
+        other => panic!("{other:?}"),
+    }
+}
