@@ -1,0 +1,114 @@
+//! A rigid rod on a revolute joint, and the paper's flexible pendulum made
+//! stiff converging to it (issue 4's rigid-limit check).
+//!
+//! Uniform rod, L = 1 m, pinned at one end, released at rest 0.01 rad from
+//! the downward vertical. Small-amplitude period of the compound pendulum:
+//! `T = 2 pi sqrt(2 L / (3 g))` = 1.6385 s. The amplitude lengthens it by
+//! `theta0^2 / 16` = 6e-6 and the trapezoidal rule at h = 1e-3 s by
+//! `(omega h)^2 / 12` = 1e-6: the rigid rod must match within 1e-4.
+//!
+//! The same rod as an ANCF beam (the paper's pendulum section, n = 10) with
+//! growing Young's modulus: its period approaches the rigid one as the beam
+//! stiffens (its first bending mode leaves the swing).
+//!
+//! Run: `cargo run --release --example rigid_pendulum`
+
+use flexmb::scene::{BodyDef, HhtDef, JointDef, NodeRef, Scene, SensorDef};
+use flexmb::{samples, simulation};
+
+const L: f64 = 1.0;
+const THETA0: f64 = 0.01;
+const END: f64 = 6.0;
+
+fn compound_period() -> f64 {
+    2.0 * std::f64::consts::PI * (2.0 * L / (3.0 * samples::GRAVITY)).sqrt()
+}
+
+/// Mean period of the upward zero crossings of a sensor's x.
+fn period(run: &simulation::Run, sensor: &str) -> f64 {
+    let x: Vec<f64> = run
+        .trajectory
+        .sensor(sensor)
+        .expect("sensor")
+        .iter()
+        .map(|p| p[0])
+        .collect();
+    let t = &run.trajectory.times;
+    let c: Vec<f64> = (1..x.len())
+        .filter(|&k| x[k - 1] < 0.0 && x[k] >= 0.0)
+        .map(|k| t[k - 1] + (t[k] - t[k - 1]) * (-x[k - 1] / (x[k] - x[k - 1])))
+        .collect();
+    assert!(c.len() >= 2, "too few swings in {END} s");
+    (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64
+}
+
+/// The rigid rod, from its scene file's text (shipped as
+/// examples/scenes/rigid_pendulum.json).
+fn rigid_scene() -> flexmb::Result<Scene> {
+    Scene::from_json(include_str!("scenes/rigid_pendulum.json"))
+}
+
+/// The paper's pendulum beam hanging at THETA0 from the vertical, modulus `e`.
+fn beam_scene(e: f64) -> Scene {
+    let mut s = samples::pendulum(10);
+    let (sn, cs) = THETA0.sin_cos();
+    if let Some(BodyDef::AncfBeam {
+        end,
+        youngs_modulus,
+        ..
+    }) = s.bodies.get_mut("beam")
+    {
+        *end = [L * sn, -L * cs];
+        *youngs_modulus = e;
+    }
+    s.joints = vec![JointDef::Revolute {
+        body: "beam".into(),
+        node: Some(0),
+        point: None,
+        ground: Some([0.0, 0.0]),
+        to: None,
+    }];
+    s.sensors.insert(
+        "tip".into(),
+        SensorDef::Node(NodeRef {
+            body: "beam".into(),
+            node: Some(-1),
+            point: None,
+        }),
+    );
+    s.solver.end_time = END;
+    s.solver.hht = Some(HhtDef { alpha: -0.05 });
+    s
+}
+
+fn main() -> flexmb::Result<()> {
+    let exact = compound_period();
+    let run = simulation::run(&rigid_scene()?)?;
+    let p = period(&run, "tip");
+    let err = ((p - exact) / exact).abs();
+    println!("compound pendulum: 2 pi sqrt(2L/(3g)) = {exact:.6} s");
+    println!(
+        "rigid rod:           period {p:.6} s, rel. error {err:.1e}, {} steps, {:.3} s wall",
+        run.stats.steps, run.wall_time_s
+    );
+    assert!(err < 1e-4, "rigid period {p} vs {exact}");
+    let mut previous = f64::INFINITY;
+    for e in [193e5, 193e7, 193e9, 193e11] {
+        let run = simulation::run(&beam_scene(e))?;
+        let p = period(&run, "tip");
+        let err = ((p - exact) / exact).abs();
+        println!(
+            "beam, E = {e:.2e} Pa: period {p:.6} s, rel. error {err:.1e}, {} steps, {:.3} s wall",
+            run.stats.steps, run.wall_time_s
+        );
+        assert!(
+            err < previous * 1.01 + 1e-6,
+            "the stiffer beam must not move away from the rigid limit"
+        );
+        previous = err;
+    }
+    // The stiffest beam is within 1e-4 of the rigid rod, like the rigid body itself.
+    assert!(previous < 1e-4, "stiff beam's period error {previous:e}");
+    println!("\nThe rigid rod matches the closed form and the stiffening beam converges to it.");
+    Ok(())
+}
