@@ -180,14 +180,23 @@ pub enum JointDef {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LoadDef {
-    /// A constant force (N) at a beam node.
+    /// A constant force (N) at a beam node, or at a rigid body's centre of
+    /// mass (no `node`).
     Point {
         /// Body name.
         body: String,
-        /// Node index.
-        node: i64,
+        /// Node index (beams only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        node: Option<i64>,
         /// Force (N).
         force: [f64; 2],
+    },
+    /// A constant torque (N m) on a rigid body.
+    Torque {
+        /// Body name.
+        body: String,
+        /// Torque, counter-clockwise positive (N m).
+        torque: f64,
     },
 }
 

@@ -33,7 +33,7 @@ fn static_tip_load_matches_small_deflection_formula() {
         scene.gravity = None;
         scene.loads.push(LoadDef::Point {
             body: "beam".into(),
-            node: -1,
+            node: Some(-1),
             force: [0.0, p],
         });
         let tip = simulation::solve_static(&scene)

@@ -171,7 +171,10 @@ fn rigid_body_input_is_checked() {
     assert!(invalid(&v).1.contains("beam nodes only"));
     let mut v = rod(0.1);
     v["loads"] = json!([{"type": "point", "body": "rod", "node": 0, "force": [1.0, 0.0]}]);
-    assert!(invalid(&v).1.contains("beam nodes only"));
+    assert!(invalid(&v).1.contains("rigid body"));
+    let mut v = rod(0.1);
+    v["loads"] = json!([{"type": "torque", "body": "nobody", "torque": 1.0}]);
+    assert_eq!(invalid(&v).0, "loads[0].body");
     let mut v = rod(0.1);
     v["joints"].as_array_mut().unwrap().push(json!(
         {"type": "revolute", "body": "rod", "point": [-0.5, 0.0], "ground": [0.0, 0.0]}));
@@ -179,4 +182,33 @@ fn rigid_body_input_is_checked() {
         Err(Error::OverConstrained { location, .. }) => assert_eq!(location, "joints[1]"),
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn free_rigid_body_under_force_and_torque_follows_the_closed_form() {
+    // No joints, no gravity: x = F t^2 / (2 m), theta = tau t^2 / (2 J);
+    // the trapezoidal rule is exact for constant accelerations.
+    let (f, tau, m, j) = (3.0, 0.5, 2.0, 0.25);
+    let v = json!({
+        "bodies": {"block": {"type": "rigid", "position": [0.0, 0.0], "mass": m, "inertia": j}},
+        "loads": [{"type": "point", "body": "block", "force": [f, 0.0]},
+                  {"type": "torque", "body": "block", "torque": tau}],
+        "sensors": {"c": {"body": "block"}, "p": {"body": "block", "point": [0.1, 0.0]}},
+        "solver": {"end_time": 1.0, "step": 1e-2, "newmark": {"beta": 0.25, "gamma": 0.5}}
+    });
+    let s = scene(&v);
+    assert!(Model::from_scene(&s).unwrap().rows.is_empty());
+    let run = simulation::run(&s).unwrap();
+    let t = 1.0;
+    let (x, th) = (f * t * t / (2.0 * m), tau * t * t / (2.0 * j));
+    let c = run.trajectory.sensor("c").unwrap().last().copied().unwrap();
+    let p = run.trajectory.sensor("p").unwrap().last().copied().unwrap();
+    assert!(
+        (c[0] - x).abs() < 1e-9 && c[1].abs() < 1e-12,
+        "{c:?} vs {x}"
+    );
+    assert!(
+        (p[0] - (x + 0.1 * th.cos())).abs() < 1e-9 && (p[1] - 0.1 * th.sin()).abs() < 1e-9,
+        "{p:?}"
+    );
 }

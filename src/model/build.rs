@@ -429,12 +429,33 @@ fn external_force(
         }
     }
     for (k, load) in scene.loads.iter().enumerate() {
-        let LoadDef::Point { body, node, force } = load;
         let loc = format!("loads[{k}]");
-        let force = finite2(&format!("{loc}.force"), *force)?;
-        let d = res.dof(res.node(&loc, body, *node)?);
-        f[d] += force[0];
-        f[d + 1] += force[1];
+        match load {
+            LoadDef::Point { body, node, force } => {
+                let force = finite2(&format!("{loc}.force"), *force)?;
+                let d = match res.attachment(&loc, body, *node, None)? {
+                    Attachment::Node(b, i) => res.dof((b, i)),
+                    Attachment::Rigid(r, _) => res.rigids[r].offset,
+                };
+                f[d] += force[0];
+                f[d + 1] += force[1];
+            }
+            LoadDef::Torque { body, torque } => {
+                let BodyIndex::Rigid(r) = res.body(&loc, body)? else {
+                    return Err(Error::invalid(
+                        format!("{loc}.body"),
+                        format!("'{body}' is a beam: torques apply to rigid bodies"),
+                    ));
+                };
+                if !torque.is_finite() {
+                    return Err(Error::invalid(
+                        format!("{loc}.torque"),
+                        format!("must be finite, got {torque}"),
+                    ));
+                }
+                f[res.rigids[r].offset + 2] += torque;
+            }
+        }
     }
     Ok(Some(f))
 }
