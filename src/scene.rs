@@ -174,6 +174,26 @@ pub enum JointDef {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         to: Option<NodeRef>,
     },
+    /// A revolute joint that also locks the relative orientation at its
+    /// initial value: a rigid body's angle (to the ground or to another
+    /// rigid body), or a beam node's slope (to the ground, i.e. a clamp, or
+    /// to another beam node). Fields as for `revolute`.
+    Weld {
+        /// Body name.
+        body: String,
+        /// Node index (beams).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        node: Option<i64>,
+        /// Local point (rigid bodies; default the centre of mass).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        point: Option<[f64; 2]>,
+        /// Ground point (m).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        ground: Option<[f64; 2]>,
+        /// The other body's point.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        to: Option<NodeRef>,
+    },
 }
 
 /// A load definition, tagged by `"type"`.

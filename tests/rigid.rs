@@ -212,3 +212,87 @@ fn free_rigid_body_under_force_and_torque_follows_the_closed_form() {
         "{p:?}"
     );
 }
+
+#[test]
+fn two_welded_half_rods_swing_as_one_rod() {
+    // Two rods of L/2 welded end to end: one rod of length L, so the
+    // compound pendulum's period.
+    let theta0: f64 = 0.01;
+    let phi = -std::f64::consts::FRAC_PI_2 + theta0;
+    let (c, s) = (phi.cos(), phi.sin());
+    let half = |k: f64| [k * 0.25 * L * c, k * 0.25 * L * s];
+    let (m, j) = (MASS / 2.0, MASS / 2.0 * (L / 2.0).powi(2) / 12.0);
+    let v = json!({
+        "gravity": [0.0, -G],
+        "bodies": {
+            "upper": {"type": "rigid", "position": half(1.0), "angle": phi, "mass": m, "inertia": j},
+            "lower": {"type": "rigid", "position": half(3.0), "angle": phi, "mass": m, "inertia": j}
+        },
+        "joints": [
+            {"type": "revolute", "body": "upper", "point": [-0.25 * L, 0.0], "ground": [0.0, 0.0]},
+            {"type": "weld", "body": "lower", "point": [-0.25 * L, 0.0], "to": {"body": "upper", "point": [0.25 * L, 0.0]}}
+        ],
+        "sensors": {"com": {"body": "upper", "point": [0.25 * L, 0.0]}},
+        "solver": {"end_time": 5.0, "step": 1e-3, "newmark": {"beta": 0.25, "gamma": 0.5}}
+    });
+    let run = simulation::run(&scene(&v)).unwrap();
+    let exact = 2.0 * std::f64::consts::PI * (2.0 * L / (3.0 * G)).sqrt();
+    let p = period(&run);
+    assert!(((p - exact) / exact).abs() < 1e-4, "period {p} vs {exact}");
+    assert!(run.max_constraint_violation < 1e-9);
+}
+
+#[test]
+fn a_rigid_body_welded_to_the_ground_stays_put() {
+    let mut v = rod(0.3);
+    v["joints"][0]["type"] = json!("weld");
+    let run = simulation::run(&scene(&v)).unwrap();
+    let tip = run.trajectory.sensor("tip").unwrap();
+    let moved = tip
+        .iter()
+        .map(|p| (p[0] - tip[0][0]).hypot(p[1] - tip[0][1]))
+        .fold(0.0, f64::max);
+    assert!(moved < 1e-12, "{moved:e}");
+    // A second weld of the same body is redundant.
+    v["joints"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"type": "weld", "body": "rod", "point": [0.5, 0.0], "ground": tip[0]}));
+    match Model::from_scene(&scene(&v)) {
+        Err(Error::OverConstrained { location, message }) => {
+            assert_eq!(location, "joints[1]");
+            assert!(message.contains("orientation"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn beams_welded_end_to_end_deflect_as_one_cantilever() {
+    // Two 0.5 m beams, clamped and welded: the static tip of a 1 m
+    // cantilever, q L^4 / (8 E I).
+    let beam = |x0: f64| {
+        json!({"type": "ancf_beam", "start": [x0, 0.0], "end": [x0 + 0.5, 0.0], "elements": 5,
+        "density": 8030.0, "youngs_modulus": 193e9, "section": {"circle": 0.02}})
+    };
+    let v = json!({
+        "gravity": [0.0, -9.8],
+        "bodies": {"a": beam(0.0), "b": beam(0.5)},
+        "joints": [{"type": "clamp", "body": "a", "node": 0},
+                   {"type": "weld", "body": "b", "node": 0, "to": {"body": "a", "node": -1}}],
+        "sensors": {"tip": {"body": "b", "node": -1}}
+    });
+    let eq = simulation::solve_static(&scene(&v)).unwrap();
+    let exact = flexmb::samples::cantilever_exact_tip();
+    let tip = eq.sensor("tip").unwrap()[1];
+    assert!(((tip - exact) / exact).abs() < 1e-5, "{tip:e} vs {exact:e}");
+    // A beam node welded to a rigid body is not supported yet: a clear error.
+    let mut w = rod(0.0);
+    w["bodies"]["b"] = beam(0.5 * L * (-std::f64::consts::FRAC_PI_2).cos());
+    w["joints"].as_array_mut().unwrap().push(
+        json!({"type": "weld", "body": "b", "node": 0, "to": {"body": "rod", "point": [0.5, 0.0]}}),
+    );
+    let (loc, m) = invalid(&w);
+    assert_eq!(loc, "joints[1]");
+    assert!(m.contains("not supported yet"), "{m}");
+}

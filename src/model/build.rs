@@ -293,6 +293,64 @@ fn over(location: &str, message: String) -> Error {
     }
 }
 
+/// The orientation-locking rows of a weld between `a` and `b` (the ground
+/// when `None`): a rigid body's angle, or a beam node's slope, kept at its
+/// initial value relative to the other side.
+fn orientation_rows(
+    loc: &str,
+    res: &Resolver,
+    orientations: &mut Connectivity,
+    a: Attachment,
+    b: Option<Attachment>,
+    q0: &[f64],
+    joint: usize,
+) -> Result<Vec<ConstraintRow>> {
+    // Orientation keys: a rigid body as a whole, or a beam node.
+    let key = |x: Attachment| match x {
+        Attachment::Rigid(k, _) => Attachment::Rigid(k, [0.0, 0.0]),
+        node => node,
+    };
+    let ia = orientations.id(key(a));
+    let ib = b.map_or(0, |b| orientations.id(key(b)));
+    if !orientations.join(ia, ib) {
+        return Err(over(
+            loc,
+            "this orientation is already locked there by earlier welds".into(),
+        ));
+    }
+    let row = |terms: Vec<(usize, f64)>| ConstraintRow {
+        target: terms.iter().map(|&(d, c)| c * q0[d]).sum(),
+        terms,
+        kind: RowKind::Dimensionless,
+        joint,
+    };
+    let angle = |k: usize| res.rigids[k].offset + 2;
+    let slope = |n: (usize, usize)| res.dof(n) + 2;
+    Ok(match (a, b) {
+        (Attachment::Rigid(k, _), None) => vec![row(vec![(angle(k), 1.0)])],
+        (Attachment::Rigid(k, _), Some(Attachment::Rigid(m, _))) => {
+            vec![row(vec![(angle(k), 1.0), (angle(m), -1.0)])]
+        }
+        (Attachment::Node(bi, i), None) => {
+            let s = slope((bi, i));
+            vec![row(vec![(s, 1.0)]), row(vec![(s + 1, 1.0)])]
+        }
+        (Attachment::Node(bi, i), Some(Attachment::Node(bj, k))) => {
+            let (s, t) = (slope((bi, i)), slope((bj, k)));
+            vec![
+                row(vec![(s, 1.0), (t, -1.0)]),
+                row(vec![(s + 1, 1.0), (t + 1, -1.0)]),
+            ]
+        }
+        _ => {
+            return Err(Error::invalid(
+                loc,
+                "a weld between a beam node and a rigid body is not supported yet: use a revolute joint, or weld rigid bodies and beam nodes among themselves",
+            ));
+        }
+    })
+}
+
 /// The constraint equations of the scene's joints: linear rows for beam
 /// nodes and ground points, pins for joints involving a rigid-body point.
 fn joints(
@@ -303,12 +361,17 @@ fn joints(
 ) -> Result<(Vec<ConstraintRow>, Vec<Pin>)> {
     let (mut rows, mut pins) = (Vec::new(), Vec::new());
     let mut conn = Connectivity::new();
+    // Orientations tied to the ground (index 0) or to each other by welds.
+    let mut orientations = Connectivity::new();
     for (j, def) in scene.joints.iter().enumerate() {
         let loc = format!("joints[{j}]");
         let (new_rows, pin): (Vec<ConstraintRow>, Option<Pin>) = match def {
             JointDef::Clamp { body, node } => {
                 let n = res.node(&loc, body, *node)?;
                 let id = conn.id(Attachment::Node(n.0, n.1));
+                // A clamp locks the slope too: later welds see it.
+                let slope = orientations.id(Attachment::Node(n.0, n.1));
+                orientations.join(slope, 0);
                 if !conn.join(id, 0) {
                     return Err(over(
                         &loc,
@@ -326,6 +389,13 @@ fn joints(
                 (r, None)
             }
             JointDef::Revolute {
+                body,
+                node,
+                point,
+                ground,
+                to,
+            }
+            | JointDef::Weld {
                 body,
                 node,
                 point,
@@ -363,7 +433,7 @@ fn joints(
                         format!("'{body}' {what} is already tied there by earlier joints"),
                     ));
                 }
-                match (res.point(a), b) {
+                let (mut rows, pin) = match (res.point(a), b) {
                     (Point::Node(da), Point::Ground(p)) => {
                         (fix_pair(da, p, RowKind::Length, j).to_vec(), None)
                     }
@@ -376,7 +446,23 @@ fn joints(
                             joint: j,
                         }),
                     ),
+                };
+                if matches!(def, JointDef::Weld { .. }) {
+                    let other = to
+                        .as_ref()
+                        .map(|t| res.attachment_ref(&format!("{loc}.to"), t))
+                        .transpose()?;
+                    rows.extend(orientation_rows(
+                        &loc,
+                        res,
+                        &mut orientations,
+                        a,
+                        other,
+                        q0,
+                        j,
+                    )?);
                 }
+                (rows, pin)
             }
         };
         let violation = new_rows
@@ -387,7 +473,7 @@ fn joints(
             .fold(0.0, f64::max);
         if violation > INITIAL_VIOLATION_TOL * scale {
             let (field, fix) = match def {
-                JointDef::Revolute { to: Some(_), .. } => {
+                JointDef::Revolute { to: Some(_), .. } | JointDef::Weld { to: Some(_), .. } => {
                     ("to", "the two points must coincide at rest")
                 }
                 _ => ("ground", "place the ground point at the body's point"),
