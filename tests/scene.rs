@@ -246,8 +246,8 @@ fn unknown_key_in_a_body() {
 fn unknown_key_in_a_joint() {
     let m = parse_error(&scene_with(|v| v["joints"][0]["nodes"] = json!(1)));
     assert_contains(&m, "unknown field `nodes`");
-    let m = parse_error(&scene_with(|v| v["joints"][0]["type"] = json!("weld")));
-    assert_contains(&m, "unknown variant `weld`");
+    let m = parse_error(&scene_with(|v| v["joints"][0]["type"] = json!("hinge")));
+    assert_contains(&m, "unknown variant `hinge`");
 }
 
 #[test]
