@@ -24,22 +24,11 @@ fn compound_period() -> f64 {
     2.0 * std::f64::consts::PI * (2.0 * L / (3.0 * samples::GRAVITY)).sqrt()
 }
 
-/// Mean period of the upward zero crossings of a sensor's x.
+/// Mean period of the tip's swing (upward zero crossings of its x).
 fn period(run: &simulation::Run, sensor: &str) -> f64 {
-    let x: Vec<f64> = run
-        .trajectory
-        .sensor(sensor)
-        .expect("sensor")
-        .iter()
-        .map(|p| p[0])
-        .collect();
-    let t = &run.trajectory.times;
-    let c: Vec<f64> = (1..x.len())
-        .filter(|&k| x[k - 1] < 0.0 && x[k] >= 0.0)
-        .map(|k| t[k - 1] + (t[k] - t[k - 1]) * (-x[k - 1] / (x[k] - x[k - 1])))
-        .collect();
-    assert!(c.len() >= 2, "too few swings in {END} s");
-    (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64
+    run.trajectory
+        .period(sensor, 0, 0.0)
+        .expect("at least two swings")
 }
 
 /// The rigid rod, from its scene file's text (shipped as

@@ -73,6 +73,24 @@ impl Trajectory {
         Some([0, 1].map(|c| p[k - 1][c] + w * (p[k][c] - p[k - 1][c])))
     }
 
+    /// Mean period (s) of a position sensor's oscillation: the mean time
+    /// between its upward crossings of `level` in coordinate `axis` (0 = x,
+    /// 1 = y), linearly interpolated; `None` for an unknown sensor or fewer
+    /// than two crossings.
+    pub fn period(&self, name: &str, axis: usize, level: f64) -> Option<f64> {
+        let p = self.sensor(name)?;
+        let t = &self.times;
+        let crossings: Vec<f64> = (1..p.len())
+            .filter(|&k| p[k - 1][axis] < level && p[k][axis] >= level)
+            .map(|k| {
+                let (a, b) = (p[k - 1][axis] - level, p[k][axis] - level);
+                t[k - 1] + (t[k] - t[k - 1]) * (-a / (b - a))
+            })
+            .collect();
+        let n = crossings.len();
+        (n >= 2).then(|| (crossings[n - 1] - crossings[0]) / (n - 1) as f64)
+    }
+
     /// Parses the position columns of CSV text as [`Trajectory::to_csv`]
     /// writes it (columns `t`, `<name>.x`, `<name>.y`; other columns are
     /// ignored); `Err` says what is wrong and on which line.

@@ -69,18 +69,8 @@ fn free_vibration_has_the_first_bending_frequency() {
     scene.solver.end_time = 0.5;
     let run = simulation::run(&scene).unwrap();
     let ys = samples::cantilever_exact_tip();
-    let tip = run.trajectory.sensor("tip").unwrap();
-    let t = &run.trajectory.times;
     // Upward crossings of the static position, linearly interpolated.
-    let crossings: Vec<f64> = (1..tip.len())
-        .filter(|&k| tip[k - 1][1] < ys && tip[k][1] >= ys)
-        .map(|k| {
-            let (y0, y1) = (tip[k - 1][1] - ys, tip[k][1] - ys);
-            t[k - 1] + (t[k] - t[k - 1]) * (-y0 / (y1 - y0))
-        })
-        .collect();
-    assert!(crossings.len() >= 5, "{crossings:?}");
-    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let period = run.trajectory.period("tip", 1, ys).unwrap();
     let omega = 2.0 * std::f64::consts::PI / period;
     let exact = first_bending_frequency();
     // Mesh error of 10 cubic elements on mode 1 is ~1e-6; trapezoidal

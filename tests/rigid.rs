@@ -29,22 +29,11 @@ fn scene(v: &Value) -> Scene {
     Scene::from_json(&v.to_string()).unwrap()
 }
 
-/// Mean period of upward zero crossings of the com's x.
+/// Mean period of the com's swing (upward zero crossings of its x).
 fn period(run: &simulation::Run) -> f64 {
-    let x: Vec<f64> = run
-        .trajectory
-        .sensor("com")
-        .unwrap()
-        .iter()
-        .map(|p| p[0])
-        .collect();
-    let t = &run.trajectory.times;
-    let c: Vec<f64> = (1..x.len())
-        .filter(|&k| x[k - 1] < 0.0 && x[k] >= 0.0)
-        .map(|k| t[k - 1] + (t[k] - t[k - 1]) * (-x[k - 1] / (x[k] - x[k - 1])))
-        .collect();
-    assert!(c.len() >= 3, "{c:?}");
-    (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64
+    run.trajectory
+        .period("com", 0, 0.0)
+        .expect("at least two swings")
 }
 
 #[test]
