@@ -4,7 +4,9 @@
 
 use std::collections::BTreeMap;
 
-use flexmb::scene::{BodyDef, HhtDef, JointDef, NodeRef, Scene, SectionDef, SensorDef, SolverDef};
+use flexmb::scene::{
+    BodyDef, HhtDef, JointDef, NodeRef, PointJoint, Scene, SectionDef, SensorDef, SolverDef,
+};
 use flexmb::simulation;
 
 fn main() -> flexmb::Result<()> {
@@ -43,20 +45,20 @@ fn main() -> flexmb::Result<()> {
         gravity: Some([0.0, -9.81]),
         bodies,
         joints: vec![
-            JointDef::Revolute {
+            JointDef::Revolute(PointJoint {
                 body: "link".into(),
                 node: None,
                 point: Some([-0.25, 0.0]),
                 ground: Some([0.0, 0.0]),
                 to: None,
-            },
-            JointDef::Revolute {
+            }),
+            JointDef::Revolute(PointJoint {
                 body: "beam".into(),
                 node: Some(0),
                 point: None,
                 ground: None,
                 to: Some(point("link", None, Some([0.25, 0.0]))),
-            },
+            }),
         ],
         loads: vec![],
         sensors: BTreeMap::from([

@@ -13,7 +13,7 @@
 //!
 //! Run: `cargo run --release --example rigid_pendulum`
 
-use flexmb::scene::{BodyDef, HhtDef, JointDef, NodeRef, Scene, SensorDef};
+use flexmb::scene::{BodyDef, HhtDef, JointDef, NodeRef, PointJoint, Scene, SensorDef};
 use flexmb::{samples, simulation};
 
 const L: f64 = 1.0;
@@ -50,13 +50,13 @@ fn beam_scene(e: f64) -> Scene {
         *end = [L * sn, -L * cs];
         *youngs_modulus = e;
     }
-    s.joints = vec![JointDef::Revolute {
+    s.joints = vec![JointDef::Revolute(PointJoint {
         body: "beam".into(),
         node: Some(0),
         point: None,
         ground: Some([0.0, 0.0]),
         to: None,
-    }];
+    })];
     s.sensors.insert(
         "tip".into(),
         SensorDef::Node(NodeRef {

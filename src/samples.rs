@@ -7,7 +7,8 @@
 use std::collections::BTreeMap;
 
 use crate::scene::{
-    BodyDef, JointDef, NodeRef, ScalesDef, Scene, SectionDef, SensorDef, SolverDef, StepPolicy,
+    BodyDef, JointDef, NodeRef, PointJoint, ScalesDef, Scene, SectionDef, SensorDef, SolverDef,
+    StepPolicy,
 };
 
 /// Density (kg/m^3), paper Table 3.
@@ -100,12 +101,12 @@ pub fn pendulum(n: usize) -> Scene {
     beam_scene(
         n,
         E_PENDULUM,
-        JointDef::Revolute {
+        JointDef::Revolute(PointJoint {
             body: "beam".to_string(),
             node: Some(0),
             point: None,
             ground: Some([0.0, 0.0]),
             to: None,
-        },
+        }),
     )
 }

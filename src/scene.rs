@@ -156,44 +156,35 @@ pub enum JointDef {
         node: i64,
     },
     /// A point (beam node, or rigid-body point) pinned to a ground point or
-    /// to a point of another body (2 equations); exactly one of `ground` and
-    /// `to`.
-    Revolute {
-        /// Body name.
-        body: String,
-        /// Node index (beams).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        node: Option<i64>,
-        /// Local point (rigid bodies; default the centre of mass).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        point: Option<[f64; 2]>,
-        /// Ground point (m).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        ground: Option<[f64; 2]>,
-        /// The other body's point.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        to: Option<NodeRef>,
-    },
+    /// to a point of another body (2 equations).
+    Revolute(PointJoint),
     /// A revolute joint that also locks the relative orientation at its
     /// initial value: a rigid body's angle (to the ground or to another
     /// rigid body), or a beam node's slope (to the ground, i.e. a clamp, or
-    /// to another beam node). Fields as for `revolute`.
-    Weld {
-        /// Body name.
-        body: String,
-        /// Node index (beams).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        node: Option<i64>,
-        /// Local point (rigid bodies; default the centre of mass).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        point: Option<[f64; 2]>,
-        /// Ground point (m).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        ground: Option<[f64; 2]>,
-        /// The other body's point.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        to: Option<NodeRef>,
-    },
+    /// to another beam node).
+    Weld(PointJoint),
+}
+
+/// The fields of a joint between two points: `body` with its `node`
+/// (beams) or local `point` (rigid bodies; default the centre of mass),
+/// and exactly one of `ground` and `to`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointJoint {
+    /// Body name.
+    pub body: String,
+    /// Node index (beams).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<i64>,
+    /// Local point (rigid bodies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 2]>,
+    /// Ground point (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<[f64; 2]>,
+    /// The other body's point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to: Option<NodeRef>,
 }
 
 /// A load definition, tagged by `"type"`.

@@ -10,8 +10,8 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::scene::{
-    BodyDef, HhtDef, JointDef, LoadDef, NewmarkDef, NodeRef, ReferenceDef, ScalesDef, Scene,
-    SectionDef, SensorDef, SolverDef,
+    BodyDef, HhtDef, JointDef, LoadDef, NewmarkDef, NodeRef, PointJoint, ReferenceDef, ScalesDef,
+    Scene, SectionDef, SensorDef, SolverDef,
 };
 
 /// A constrained node position may be off its joint by at most this fraction
@@ -388,20 +388,20 @@ fn joints(
                 ));
                 (r, None)
             }
-            JointDef::Revolute {
+            JointDef::Revolute(PointJoint {
                 body,
                 node,
                 point,
                 ground,
                 to,
-            }
-            | JointDef::Weld {
+            })
+            | JointDef::Weld(PointJoint {
                 body,
                 node,
                 point,
                 ground,
                 to,
-            } => {
+            }) => {
                 let a = res.attachment(&loc, body, *node, *point)?;
                 let ia = conn.id(a);
                 let (partner, b) = match (ground, to) {
@@ -447,7 +447,7 @@ fn joints(
                         }),
                     ),
                 };
-                if matches!(def, JointDef::Weld { .. }) {
+                if matches!(def, JointDef::Weld(_)) {
                     let other = to
                         .as_ref()
                         .map(|t| res.attachment_ref(&format!("{loc}.to"), t))
@@ -473,7 +473,8 @@ fn joints(
             .fold(0.0, f64::max);
         if violation > INITIAL_VIOLATION_TOL * scale {
             let (field, fix) = match def {
-                JointDef::Revolute { to: Some(_), .. } | JointDef::Weld { to: Some(_), .. } => {
+                JointDef::Revolute(PointJoint { to: Some(_), .. })
+                | JointDef::Weld(PointJoint { to: Some(_), .. }) => {
                     ("to", "the two points must coincide at rest")
                 }
                 _ => ("ground", "place the ground point at the body's point"),
