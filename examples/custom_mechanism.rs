@@ -14,12 +14,8 @@ fn main() -> flexmb::Result<()> {
     let bodies = BTreeMap::from([
         (
             "link".to_string(),
-            BodyDef::Rigid {
-                position: [0.25, 0.0],
-                angle: 0.0,
-                mass: 1.0,
-                inertia: 1.0 * 0.5 * 0.5 / 12.0,
-            },
+            // A 0.5 m uniform link of 1 kg: J = m l^2 / 12.
+            BodyDef::rigid([0.25, 0.0], 0.0, 1.0, 1.0 * 0.5 * 0.5 / 12.0),
         ),
         (
             "beam".to_string(),
@@ -40,6 +36,7 @@ fn main() -> flexmb::Result<()> {
         body: body.into(),
         node,
         point,
+        ..NodeRef::default()
     };
     let scene = Scene {
         gravity: Some([0.0, -9.81]),
@@ -47,17 +44,15 @@ fn main() -> flexmb::Result<()> {
         joints: vec![
             JointDef::Revolute(PointJoint {
                 body: "link".into(),
-                node: None,
                 point: Some([-0.25, 0.0]),
                 ground: Some([0.0, 0.0]),
-                to: None,
+                ..PointJoint::default()
             }),
             JointDef::Revolute(PointJoint {
                 body: "beam".into(),
                 node: Some(0),
-                point: None,
-                ground: None,
                 to: Some(point("link", None, Some([0.25, 0.0]))),
+                ..PointJoint::default()
             }),
         ],
         loads: vec![],

@@ -53,16 +53,15 @@ fn beam_scene(e: f64) -> Scene {
     s.joints = vec![JointDef::Revolute(PointJoint {
         body: "beam".into(),
         node: Some(0),
-        point: None,
         ground: Some([0.0, 0.0]),
-        to: None,
+        ..PointJoint::default()
     })];
     s.sensors.insert(
         "tip".into(),
         SensorDef::Node(NodeRef {
             body: "beam".into(),
             node: Some(-1),
-            point: None,
+            ..NodeRef::default()
         }),
     );
     s.solver.end_time = END;

@@ -138,8 +138,8 @@ fn execute(args: &Args) -> Result<String, Error> {
             for (n, p) in &eq.sensors {
                 s += &format!("{n}: x = {:.9e} m, y = {:.9e} m\n", p[0], p[1]);
             }
-            for (n, e) in &eq.energies {
-                s += &format!("{n}: {e:.9e} J\n");
+            for (n, e) in &eq.values {
+                s += &format!("{n}: {e:.9e}\n");
             }
             s
         });
@@ -172,6 +172,9 @@ fn execute(args: &Args) -> Result<String, Error> {
                 path: path.clone(),
                 message: e.to_string(),
             })?;
+    }
+    for w in &run.warnings {
+        eprintln!("flexmb: warning: {w}");
     }
     let mut report = run.report();
     report.error = reference.map(|(r, t)| output::reference_errors(&run.trajectory, r, t.as_ref()));

@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::integrator::Stats;
-use crate::model::{ConstraintRow, Model, Pin, Point, RowKind, SensorKind};
+use crate::model::joint::position_violation;
+use crate::model::{ConstraintRow, Model, Nonlinear, Point, SensorKind};
 use crate::scaling::{Scales, Scaling};
 use crate::scene::{EnergyKind, ReferenceDef};
 
@@ -221,8 +222,11 @@ pub struct Recorder {
     trajectory: Trajectory,
     /// The point of each position sensor.
     points: Vec<Point>,
-    /// Kind of each scalar sensor.
+    /// Kind of each energy channel.
     energies: Vec<EnergyKind>,
+    /// Per reaction channel, its constraint row and the factor turning the
+    /// scaled multiplier into the reaction (`-lambda` in N or N m).
+    reactions: Vec<(usize, f64)>,
     /// The model, kept only when energies are recorded.
     model: Option<Model>,
     /// Physical displacement and velocity buffers for the energies (empty
@@ -233,24 +237,36 @@ pub struct Recorder {
     q0: Vec<f64>,
     d: Vec<f64>,
     time: f64,
-    position_rows: Vec<ConstraintRow>,
-    pins: Vec<Pin>,
+    rows: Vec<ConstraintRow>,
+    nonlinear: Vec<Nonlinear>,
     max_violation: f64,
 }
 
 impl Recorder {
     /// A recorder for `samples` samples of `model`'s sensors under `scaling`.
     pub fn new(model: &Model, scaling: &Scaling, samples: usize) -> Self {
-        let (mut names, mut points, mut channels, mut energies) = (vec![], vec![], vec![], vec![]);
+        let (mut names, mut points, mut channels) = (vec![], vec![], vec![]);
+        let (mut energies, mut reactions) = (vec![], vec![]);
+        // Energy channels first, then reactions: `record` fills them in
+        // that order.
         for s in &model.sensors {
-            match s.kind {
+            match &s.kind {
                 SensorKind::Position(p) => {
                     names.push(s.name.clone());
-                    points.push(p);
+                    points.push(*p);
                 }
                 SensorKind::Energy(k) => {
                     channels.push(s.name.clone());
-                    energies.push(k);
+                    energies.push(*k);
+                }
+                SensorKind::Reaction(_) => {}
+            }
+        }
+        for s in &model.sensors {
+            if let SensorKind::Reaction(rows) = &s.kind {
+                for &(r, label) in rows {
+                    channels.push(format!("{}.{label}", s.name));
+                    reactions.push((r, -scaling.lambda_factor(r)));
                 }
             }
         }
@@ -260,48 +276,43 @@ impl Recorder {
             points,
             model: (!energies.is_empty()).then(|| model.clone()),
             energies,
+            reactions,
             u: vec![0.0; n],
             v: vec![0.0; n],
             q0: model.q0.clone(),
             d: scaling.d.clone(),
             time: scaling.scales.time,
-            pins: model.pins.clone(),
-            position_rows: model
-                .rows
-                .iter()
-                .filter(|r| r.kind == RowKind::Length)
-                .cloned()
-                .collect(),
+            rows: model.rows.clone(),
+            nonlinear: model.nonlinear.clone(),
             max_violation: 0.0,
         }
     }
 
     /// Records the scaled state at scaled time `t`: displacements `u` from
-    /// the reference configuration and velocities `v`.
-    pub fn record(&mut self, t: f64, u: &[f64], v: &[f64]) {
-        self.trajectory.times.push(t * self.time);
+    /// the reference configuration, velocities `v` and multipliers `lambda`.
+    pub fn record(&mut self, t: f64, u: &[f64], v: &[f64], lambda: &[f64]) {
+        let time = t * self.time;
+        self.trajectory.times.push(time);
         let (q0, d) = (&self.q0, &self.d);
         let position = |i: usize| q0[i] + u[i] * d[i];
         for (p, point) in self.trajectory.positions.iter_mut().zip(&self.points) {
             p.push(point.position(position));
         }
-        for r in &self.position_rows {
-            let phi = r.terms.iter().map(|&(i, c)| c * position(i)).sum::<f64>() - r.target;
-            self.max_violation = self.max_violation.max(phi.abs());
-        }
-        for p in &self.pins {
-            let [x, y] = p.residual(position);
-            self.max_violation = self.max_violation.max(x.hypot(y));
-        }
+        let drift = position_violation(&self.rows, &self.nonlinear, position, time);
+        self.max_violation = self.max_violation.max(drift);
+        let mut channels = self.trajectory.values.iter_mut();
         if let Some(model) = &self.model {
             for i in 0..self.u.len() {
                 self.u[i] = u[i] * self.d[i];
                 self.v[i] = v[i] * self.d[i] / self.time;
             }
             let e = model.energies(&self.u, &self.v);
-            for (c, &k) in self.trajectory.values.iter_mut().zip(&self.energies) {
+            for (c, &k) in channels.by_ref().zip(&self.energies) {
                 c.push(e.get(k));
             }
+        }
+        for (c, &(r, factor)) in channels.zip(&self.reactions) {
+            c.push(factor * lambda[r]);
         }
     }
 
@@ -376,6 +387,10 @@ pub struct RunReport {
     /// Errors against the scene's `reference` (m), when it has one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<serde_json::Map<String, serde_json::Value>>,
+    /// What the run changed in the initial state (e.g. a projection onto
+    /// the constraints); omitted when empty.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// What `flexmb static --json` prints.
@@ -416,7 +431,14 @@ impl RunReport {
             max_strain,
             sensors: traj.summaries(),
             error: None,
+            warnings: Vec::new(),
         }
+    }
+
+    /// The report with the run's warnings.
+    pub fn with_warnings(mut self, warnings: &[String]) -> Self {
+        self.warnings = warnings.to_vec();
+        self
     }
 }
 

@@ -74,7 +74,7 @@ fn beam_scene(n: usize, youngs_modulus: f64, joint: JointDef) -> Scene {
             SensorDef::Node(NodeRef {
                 body: "beam".to_string(),
                 node: Some(-1),
-                point: None,
+                ..NodeRef::default()
             }),
         )]),
         solver: SolverDef::default(),
@@ -104,9 +104,8 @@ pub fn pendulum(n: usize) -> Scene {
         JointDef::Revolute(PointJoint {
             body: "beam".to_string(),
             node: Some(0),
-            point: None,
             ground: Some([0.0, 0.0]),
-            to: None,
+            ..PointJoint::default()
         }),
     )
 }

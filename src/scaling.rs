@@ -5,7 +5,7 @@
 //! ANCF slopes `L / l` (the hat coordinate divided by `L`), rigid-body
 //! angles 1. The equations
 //! of motion are premultiplied by `D / (L F)` and position constraints by
-//! `1 / L`, so that
+//! `1 / L` (dimensionless ones: slopes, angles, directions, by 1), so that
 //!
 //! ```text
 //! M* = D M D / (L F T^2),  K* = D K D / (L F),  F* = D F / (L F),
@@ -138,17 +138,14 @@ impl Scaling {
         for &i in &model.angles {
             d[i] = 1.0;
         }
-        let rows = model.rows.iter().map(|r| match r.kind {
-            RowKind::Length => 1.0 / l,
-            RowKind::Dimensionless => 1.0,
-        });
-        // Pins are position equations.
-        let pins = std::iter::repeat_n(1.0 / l, 2 * model.pins.len());
-        Self {
-            scales,
-            d,
-            c: rows.chain(pins).collect(),
-        }
+        let c = model
+            .row_kinds()
+            .map(|kind| match kind {
+                RowKind::Length => 1.0 / l,
+                RowKind::Dimensionless => 1.0,
+            })
+            .collect();
+        Self { scales, d, c }
     }
 
     /// Physical multiplier = `lambda_factor(r)` x scaled multiplier.

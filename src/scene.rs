@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::integrator::{JacobianPolicy, Method};
+pub use crate::model::shape::ShapeDef;
 
 /// A whole scene: bodies, joints, loads, sensors and solver settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -99,7 +100,8 @@ pub enum BodyDef {
         section: SectionDef,
     },
     /// A planar rigid body: centre of mass position and angle, constant
-    /// mass matrix `diag(m, m, J)`.
+    /// mass matrix `diag(m, m, J)`. Give `mass` and `inertia`, or a `shape`
+    /// and a `density` (needs the `rapier` feature, on by default).
     Rigid {
         /// Initial position of the centre of mass (m).
         position: [f64; 2],
@@ -107,10 +109,41 @@ pub enum BodyDef {
         #[serde(default)]
         angle: f64,
         /// Mass (kg), > 0.
-        mass: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass: Option<f64>,
         /// Moment of inertia about the centre of mass (kg m^2), > 0.
-        inertia: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        inertia: Option<f64>,
+        /// Shape in the body frame (origin at the centre of mass), for the
+        /// mass and inertia with `density`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        shape: Option<ShapeDef>,
+        /// Density of the shape (kg/m^2: mass per area of the plane).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        density: Option<f64>,
+        /// Initial velocity of the centre of mass (m/s), default 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 2]>,
+        /// Initial angular velocity (rad/s), default 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        angular_velocity: Option<f64>,
     },
+}
+
+impl BodyDef {
+    /// A rigid body at rest with given mass (kg) and inertia (kg m^2).
+    pub fn rigid(position: [f64; 2], angle: f64, mass: f64, inertia: f64) -> Self {
+        BodyDef::Rigid {
+            position,
+            angle,
+            mass: Some(mass),
+            inertia: Some(inertia),
+            shape: None,
+            density: None,
+            velocity: None,
+            angular_velocity: None,
+        }
+    }
 }
 
 /// A cross-section: `{"circle": d}` or `{"area": A, "second_moment": I}`.
@@ -129,9 +162,10 @@ pub struct SectionDef {
 }
 
 /// A point of a named body: a beam node (`node` runs `0..=n`, `-1` is the
-/// last node) or a point of a rigid body in its local coordinates (`point`,
-/// m; the centre of mass when omitted).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// last node), a beam point at arc length `s` (m, from the beam's start,
+/// through the element's shape functions), or a point of a rigid body in
+/// its local coordinates (`point`, m; the centre of mass when omitted).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeRef {
     /// Body name.
@@ -139,6 +173,9 @@ pub struct NodeRef {
     /// Node index (beams).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub node: Option<i64>,
+    /// Arc length along the beam (m), `0..=length`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub s: Option<f64>,
     /// Local point (rigid bodies).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point: Option<[f64; 2]>,
@@ -155,20 +192,25 @@ pub enum JointDef {
         /// Node index.
         node: i64,
     },
-    /// A point (beam node, or rigid-body point) pinned to a ground point or
-    /// to a point of another body (2 equations).
+    /// A point (beam node or point, or rigid-body point) pinned to a ground
+    /// point or to a point of another body (2 equations).
     Revolute(PointJoint),
     /// A revolute joint that also locks the relative orientation at its
     /// initial value: a rigid body's angle (to the ground or to another
-    /// rigid body), or a beam node's slope (to the ground, i.e. a clamp, or
-    /// to another beam node).
+    /// rigid body), a beam node's slope (to the ground, i.e. a clamp, or to
+    /// another beam node), or a beam node's slope direction to a rigid
+    /// body's axis.
     Weld(PointJoint),
+    /// A point moving on a line fixed in the ground or in a rigid body.
+    Prismatic(PrismaticJoint),
+    /// A prescribed coordinate or relative angle as a function of time.
+    Driver(DriverDef),
 }
 
-/// The fields of a joint between two points: `body` with its `node`
-/// (beams) or local `point` (rigid bodies; default the centre of mass),
-/// and exactly one of `ground` and `to`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The fields of a joint between two points: `body` with its `node` or
+/// `s` (beams) or local `point` (rigid bodies; default the centre of
+/// mass), and exactly one of `ground` and `to`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PointJoint {
     /// Body name.
@@ -176,6 +218,9 @@ pub struct PointJoint {
     /// Node index (beams).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub node: Option<i64>,
+    /// Arc length along the beam (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub s: Option<f64>,
     /// Local point (rigid bodies).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point: Option<[f64; 2]>,
@@ -185,6 +230,81 @@ pub struct PointJoint {
     /// The other body's point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub to: Option<NodeRef>,
+}
+
+/// A prismatic joint (slider): the point of `body` (`node`, `s` or
+/// `point`, as in [`PointJoint`]) stays on the line through `ground` (a
+/// ground point) or through the point `to` of a rigid body, along `axis`
+/// (global for the ground, in the `to` body's frame otherwise). With
+/// `lock_rotation` (default) a rigid `body` keeps its angle relative to the
+/// line's body, and a beam node keeps its slope along the line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrismaticJoint {
+    /// Body name of the sliding point.
+    pub body: String,
+    /// Node index (beams).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<i64>,
+    /// Arc length along the beam (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub s: Option<f64>,
+    /// Local point (rigid bodies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 2]>,
+    /// A ground point of the line (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<[f64; 2]>,
+    /// A rigid-body point of the line.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to: Option<NodeRef>,
+    /// Direction of the line (any non-zero length).
+    pub axis: [f64; 2],
+    /// Lock the sliding body's rotation to the line's (default true).
+    #[serde(default = "yes")]
+    pub lock_rotation: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The coordinate a driver prescribes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coordinate {
+    /// x of a rigid body's centre of mass or of a beam node (m).
+    X,
+    /// y of a rigid body's centre of mass or of a beam node (m).
+    Y,
+    /// A rigid body's angle (rad).
+    Angle,
+}
+
+/// A driver: `coordinate` of `body` (a rigid body, or a beam `node` for x
+/// and y), minus the same coordinate of `relative_to` when given, follows
+/// either its initial value plus `speed` t (m/s or rad/s) or the
+/// `polynomial` `c0 + c1 t + c2 t^2 + ...` (t in s). Its multiplier is the
+/// driving force (N) or torque (N m).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriverDef {
+    /// Body name.
+    pub body: String,
+    /// Node index (beams, x and y only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<i64>,
+    /// The driven coordinate.
+    pub coordinate: Coordinate,
+    /// A second rigid body: drive the difference of coordinates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_to: Option<String>,
+    /// Constant rate from the initial value (m/s or rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// Polynomial coefficients `c0, c1, ...` of the prescribed value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polynomial: Option<Vec<f64>>,
 }
 
 /// A load definition, tagged by `"type"`.
@@ -211,14 +331,18 @@ pub enum LoadDef {
     },
 }
 
-/// What a sensor records: `{"body": name, "node": i}` (a node's position,
-/// m) or `{"energy": kind}` (an energy of the whole system, J).
+/// What a sensor records: `{"body": name, "node": i}` (or `"s"`,
+/// `"point"`: a point's position, m), `{"energy": kind}` (an energy of the
+/// whole system, J) or `{"reaction": j}` (the reactions of `joints[j]`:
+/// the forces, N, and moments, N m, it exerts on its first body).
 #[derive(Debug, Clone, PartialEq)]
 pub enum SensorDef {
     /// The position of a beam node.
     Node(NodeRef),
     /// An energy of the whole system.
     Energy(EnergyKind),
+    /// The reactions of the joint with this index in `joints`.
+    Reaction(usize),
 }
 
 /// The energies a sensor can record (J). The linear stiffness model is not
@@ -239,7 +363,7 @@ pub enum EnergyKind {
     Total,
 }
 
-const SENSOR_FORMAT: &str = r#"expected {"body": name, "node": i} or {"energy": "kinetic" | "potential" | "strain" | "total"}"#;
+const SENSOR_FORMAT: &str = r#"expected {"body": name, "node": i | "s": arc length | "point": [x, y]}, {"energy": "kinetic" | "potential" | "strain" | "total"} or {"reaction": joint index}"#;
 
 impl<'de> Deserialize<'de> for SensorDef {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
@@ -248,15 +372,19 @@ impl<'de> Deserialize<'de> for SensorDef {
         let Some(map) = v.as_object() else {
             return Err(D::Error::custom(SENSOR_FORMAT));
         };
-        if let Some(kind) = map.get("energy") {
+        for key in ["energy", "reaction"] {
+            let Some(value) = map.get(key) else { continue };
             if map.len() > 1 {
                 return Err(D::Error::custom(format!(
-                    "an energy sensor has the one key \"energy\": {SENSOR_FORMAT}"
+                    "a {key} sensor has the one key \"{key}\": {SENSOR_FORMAT}"
                 )));
             }
-            return serde_json::from_value(kind.clone())
-                .map(SensorDef::Energy)
-                .map_err(|e| D::Error::custom(format!("{e}: {SENSOR_FORMAT}")));
+            let parsed = if key == "energy" {
+                serde_json::from_value(value.clone()).map(SensorDef::Energy)
+            } else {
+                serde_json::from_value(value.clone()).map(SensorDef::Reaction)
+            };
+            return parsed.map_err(|e| D::Error::custom(format!("{e}: {SENSOR_FORMAT}")));
         }
         serde_json::from_value(v)
             .map(SensorDef::Node)
@@ -269,6 +397,7 @@ impl Serialize for SensorDef {
         match self {
             SensorDef::Node(r) => r.serialize(s),
             SensorDef::Energy(k) => serde_json::json!({ "energy": k }).serialize(s),
+            SensorDef::Reaction(j) => serde_json::json!({ "reaction": j }).serialize(s),
         }
     }
 }

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::integrator::{self, Newton, NewtonOptions, Stats};
-use crate::model::{Model, SensorKind};
+use crate::model::{Model, RowKind, SensorKind};
 use crate::output::{Recorder, RunReport, StaticReport, Trajectory};
 use crate::scaling::Scales;
 use crate::scene::{Scene, SolverDef, StepPolicy};
@@ -44,6 +44,8 @@ pub struct Run {
     pub max_constraint_violation: f64,
     /// Largest |chord strain| of any element over the run.
     pub max_strain: f64,
+    /// What the run changed in the scene's initial state, for the user.
+    pub warnings: Vec<String>,
 }
 
 impl Run {
@@ -58,6 +60,7 @@ impl Run {
             self.max_strain,
             &self.trajectory,
         )
+        .with_warnings(&self.warnings)
     }
 }
 
@@ -66,8 +69,9 @@ impl Run {
 pub struct Equilibrium {
     /// Position sensors (m), in sensor order.
     pub sensors: Vec<(String, [f64; 2])>,
-    /// Energy sensors at the equilibrium (J; kinetic energy is zero).
-    pub energies: Vec<(String, f64)>,
+    /// Scalar sensors at the equilibrium: energies (J; kinetic energy is
+    /// zero) and reactions (`<sensor>.<component>`, N or N m).
+    pub values: Vec<(String, f64)>,
     /// Physical coordinates of the equilibrium.
     pub q: Vec<f64>,
     /// Solver counters.
@@ -88,7 +92,7 @@ impl Equilibrium {
                 .iter()
                 .map(|(n, p)| (n.clone(), serde_json::json!({ "position": p })))
                 .chain(
-                    self.energies
+                    self.values
                         .iter()
                         .map(|(n, e)| (n.clone(), serde_json::json!({ "value": e }))),
                 )
@@ -151,23 +155,62 @@ impl Simulation {
         step_plan(&self.system.model().solver, self.system.scaling().scales)
     }
 
-    /// Integrates the scene's dynamics from rest.
+    /// The warning for a projected residual `value` of scaled constraint
+    /// row `row`, `order` 0 for positions and 1 for velocities; `None`
+    /// when it is round-off.
+    fn projection_warning(&self, (value, row): (f64, usize), order: i32) -> Option<String> {
+        let model = self.system.model();
+        let scaling = self.system.scaling();
+        let kind = model.row_kinds().nth(row)?;
+        let (joint, label) = model.row_labels().nth(row)?;
+        let physical = value / scaling.c[row] / scaling.scales.time.powi(order);
+        let (size, unit) = match kind {
+            RowKind::Length => (model.characteristic_length(), "m"),
+            RowKind::Dimensionless => (1.0, ""),
+        };
+        let (what, unit, limit) = match order {
+            0 => ("state", unit.to_string(), 1e-12 * size),
+            _ => ("velocities", format!("{unit}/s"), 1e-9 * size),
+        };
+        (physical > limit).then(|| {
+            format!(
+                "the initial {what} violated joints[{joint}] (equation '{label}') by {physical:.3e} {unit}: projected onto the constraints (least elastic change, see integrator::consistent_initial_state)"
+            )
+        })
+    }
+
+    /// Integrates the scene's dynamics from its initial state, made
+    /// consistent with the constraints first (see
+    /// [`integrator::consistent_initial_state`]; [`Run::warnings`] says
+    /// what that changed).
     pub fn run(mut self) -> Result<Run> {
         let start = Instant::now();
         let (h, steps) = self.step_plan();
+        let mut q = self.system.initial_coordinates();
+        let mut v = self.system.initial_velocities();
+        let projection = integrator::consistent_initial_state(
+            &mut self.system,
+            &mut self.newton,
+            0.0,
+            &mut q,
+            &mut v,
+        )?;
+        let warnings = [(projection.position, 0), (projection.velocity, 1)]
+            .into_iter()
+            .filter_map(|(p, order)| self.projection_warning(p, order))
+            .collect();
         let model = self.system.model();
         let method = model.solver.method();
         let scales = self.system.scaling().scales;
         let mut recorder = Recorder::new(model, self.system.scaling(), steps + 1);
-        let q0 = self.system.initial_coordinates();
         let stats = integrator::integrate(
             &mut self.system,
             &mut self.newton,
             method,
-            &q0,
+            (&q, &v),
             h / scales.time,
             steps,
-            |s| recorder.record(s.t, s.q, s.v),
+            |s| recorder.record(s.t, s.q, s.v, s.lambda),
         )?;
         let (trajectory, max_constraint_violation) = recorder.finish();
         Ok(Run {
@@ -178,6 +221,7 @@ impl Simulation {
             scales,
             max_constraint_violation,
             max_strain: self.system.max_strain(),
+            warnings,
         })
     }
 
@@ -185,23 +229,27 @@ impl Simulation {
     pub fn solve_static(mut self) -> Result<Equilibrium> {
         let start = Instant::now();
         let q0 = self.system.initial_coordinates();
-        let (q, _lambda, stats) =
-            integrator::solve_static(&mut self.system, &mut self.newton, &q0)?;
+        let (q, lambda, stats) = integrator::solve_static(&mut self.system, &mut self.newton, &q0)?;
         let d = &self.system.scaling().d;
         let model = self.system.model();
         let u: Vec<f64> = q.iter().zip(d).map(|(x, d)| x * d).collect();
         let q: Vec<f64> = u.iter().zip(&model.q0).map(|(u, q0)| q0 + u).collect();
-        let (mut sensors, mut energies) = (vec![], vec![]);
+        let (mut sensors, mut values) = (vec![], vec![]);
         let e = model.energies(&u, &vec![0.0; u.len()]);
+        let scaling = self.system.scaling();
         for s in &model.sensors {
-            match s.kind {
+            match &s.kind {
                 SensorKind::Position(p) => sensors.push((s.name.clone(), p.position(|i| q[i]))),
-                SensorKind::Energy(k) => energies.push((s.name.clone(), e.get(k))),
+                SensorKind::Energy(k) => values.push((s.name.clone(), e.get(*k))),
+                SensorKind::Reaction(rows) => values.extend(rows.iter().map(|&(r, label)| {
+                    let reaction = -lambda[r] * scaling.lambda_factor(r);
+                    (format!("{}.{label}", s.name), reaction)
+                })),
             }
         }
         Ok(Equilibrium {
             sensors,
-            energies,
+            values,
             q,
             stats,
             wall_time_s: start.elapsed().as_secs_f64(),

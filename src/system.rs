@@ -29,8 +29,9 @@
 use crate::error::Violation;
 use crate::integrator::Dae;
 use crate::linalg::Pattern;
+use crate::model::Model;
 use crate::model::beam::{Deformation, Mat8, Vec8};
-use crate::model::{Model, Point};
+use crate::model::joint::Evaluation;
 use crate::scaling::{Scales, Scaling};
 
 /// One element's place in the global system.
@@ -42,16 +43,14 @@ struct ElementSlot {
     slots: [usize; 64],
 }
 
-/// Pattern slots of one pin's Jacobian entries: per coordinate of each
-/// point, in [`Point::jacobian`]'s order, `[(row0, dof), (row1, dof),
-/// (dof, row0), (dof, row1)]`, and the angle's diagonal slot of a rigid
-/// point for the `Phi_qq lambda` term.
-struct PinSlots {
+/// Pattern slots of one nonlinear joint, in the order of its
+/// [`Evaluation`]'s entries: per Jacobian entry `(row, dof)` and
+/// `(dof, row)`, per curvature entry `(i, j)`.
+struct JointSlots {
+    /// Its first constraint equation (index among all multipliers).
     row: usize,
-    a: Vec<[usize; 4]>,
-    b: Vec<[usize; 4]>,
-    a_angle: Option<usize>,
-    b_angle: Option<usize>,
+    jacobian: Vec<[usize; 2]>,
+    curvature: Vec<usize>,
 }
 
 /// The DAE of a [`Model`] under a [`Scaling`].
@@ -65,11 +64,12 @@ pub struct System {
     bending_vals: Vec<f64>,
     /// The constant `Phi_q` and `Phi_q^T` blocks on the pattern.
     constraint_vals: Vec<f64>,
-    /// `Phi(q0)` of each constraint row (zero to round-off for valid scenes).
+    /// `Phi(q0, 0) + f(0)` of each linear row, i.e. without the driver
+    /// motion (zero to round-off for well-assembled scenes).
     phi0: Vec<f64>,
-    pin_slots: Vec<PinSlots>,
-    /// Jacobian entries of one point (reused, never more than three).
-    point_jacobian: Vec<(usize, [f64; 2])>,
+    joint_slots: Vec<JointSlots>,
+    /// Buffers of one nonlinear joint's evaluation.
+    eval: Evaluation,
     elements: Vec<ElementSlot>,
     /// Per pattern slot, the factor of the scaling congruence (empty when dimensional).
     slot_scale: Vec<f64>,
@@ -84,23 +84,36 @@ pub struct System {
     lambda: Vec<f64>,
 }
 
+/// `q0 + u`, the absolute coordinate `i`.
+fn absolute<'a>(q0: &'a [f64], u: &'a [f64]) -> impl Fn(usize) -> f64 + Copy + 'a {
+    move |i| q0[i] + u[i]
+}
+
 impl System {
     /// Builds the pattern, constant matrices and scaling factors.
     pub fn new(model: Model, scales: Scales) -> Self {
         let scaling = Scaling::new(&model, scales);
         let (nq, nl) = (model.n_q(), model.n_constraints());
         let nr = model.rows.len();
-        // The coordinates each pin point touches (their set does not depend
-        // on the state).
-        let mut jac = Vec::with_capacity(3);
-        let pin_dofs: Vec<[Vec<usize>; 2]> = model
-            .pins
+        // Each nonlinear joint's entries, from one evaluation (their
+        // coordinates do not depend on the state).
+        let mut eval = Evaluation::new();
+        let unit = [1.0; 2];
+        let mut first = nr;
+        let joint_entries: Vec<(usize, Vec<(usize, usize)>, Vec<(usize, usize)>)> = model
+            .nonlinear
             .iter()
-            .map(|p| {
-                [p.a, p.b].map(|pt| {
-                    pt.jacobian(|i| model.q0[i], &mut jac);
-                    jac.iter().map(|&(d, _)| d).collect()
-                })
+            .map(|j| {
+                j.evaluate(|i| model.q0[i], &unit, &mut eval);
+                let row = first;
+                first += j.rows();
+                let jac = eval
+                    .jacobian
+                    .iter()
+                    .map(|&(k, d, _)| (nq + row + k, d))
+                    .collect();
+                let curv = eval.curvature.iter().map(|&(a, b, _)| (a, b)).collect();
+                (row, jac, curv)
             })
             .collect();
         let mut elements = Vec::new();
@@ -122,43 +135,21 @@ impl System {
                 entries.push((d, nq + r));
             }
         }
-        for (p, dofs) in pin_dofs.iter().enumerate() {
-            for &d in dofs.iter().flatten() {
-                for row in [nq + nr + 2 * p, nq + nr + 2 * p + 1] {
-                    entries.push((row, d));
-                    entries.push((d, row));
-                }
+        for (_, jac, curv) in &joint_entries {
+            for &(r, d) in jac {
+                entries.push((r, d));
+                entries.push((d, r));
             }
+            entries.extend(curv);
         }
         let pattern = Pattern::new(nq + nl, entries);
         let slot = |i, j| pattern.slot(i, j).expect("entry in the pattern");
-        let pin_slots = model
-            .pins
+        let joint_slots = joint_entries
             .iter()
-            .zip(&pin_dofs)
-            .enumerate()
-            .map(|(p, (pin, [da, db]))| {
-                let row = nq + nr + 2 * p;
-                let slots = |ds: &Vec<usize>| -> Vec<[usize; 4]> {
-                    ds.iter()
-                        .map(|&d| {
-                            [
-                                slot(row, d),
-                                slot(row + 1, d),
-                                slot(d, row),
-                                slot(d, row + 1),
-                            ]
-                        })
-                        .collect()
-                };
-                let angle = |pt: &Point| pt.curvature(|i| model.q0[i]).map(|(d, _)| slot(d, d));
-                PinSlots {
-                    row: nr + 2 * p,
-                    a: slots(da),
-                    b: slots(db),
-                    a_angle: angle(&pin.a),
-                    b_angle: angle(&pin.b),
-                }
+            .map(|(row, jac, curv)| JointSlots {
+                row: *row,
+                jacobian: jac.iter().map(|&(r, d)| [slot(r, d), slot(d, r)]).collect(),
+                curvature: curv.iter().map(|&(a, b)| slot(a, b)).collect(),
             })
             .collect();
         let elements: Vec<ElementSlot> = elements
@@ -218,9 +209,13 @@ impl System {
             mass_vals,
             bending_vals,
             constraint_vals,
-            phi0: model.rows.iter().map(|r| r.residual(&model.q0)).collect(),
-            pin_slots,
-            point_jacobian: jac,
+            phi0: model
+                .rows
+                .iter()
+                .map(|r| r.residual(|i| model.q0[i], 0.0) + r.motion_at(0.0)[0])
+                .collect(),
+            joint_slots,
+            eval,
             elements,
             slot_scale,
             row_scale,
@@ -272,6 +267,18 @@ impl System {
         vec![0.0; self.model.n_q()]
     }
 
+    /// The model's initial velocities in the system's (scaled) units,
+    /// `v* = T D^-1 v0`.
+    pub fn initial_velocities(&self) -> Vec<f64> {
+        let t = self.scaling.scales.time;
+        self.model
+            .v0
+            .iter()
+            .zip(&self.scaling.d)
+            .map(|(v, d)| v * t / d)
+            .collect()
+    }
+
     /// Deformation of element `e` from the physical displacements `u`.
     fn deformation(&self, u: &[f64], beam: usize, dof: usize) -> Deformation {
         let b = &self.model.beams[beam];
@@ -286,6 +293,15 @@ impl System {
     fn unscale_coordinates(&mut self, q: &[f64]) {
         for ((p, x), d) in self.q.iter_mut().zip(q).zip(&self.scaling.d) {
             *p = x * d;
+        }
+    }
+
+    /// Loads scaled velocities into the physical acceleration buffer
+    /// (`v = D v* / T`; used outside the residual only).
+    fn unscale_velocities(&mut self, v: &[f64]) {
+        let t = self.scaling.scales.time;
+        for ((p, x), d) in self.a.iter_mut().zip(v).zip(&self.scaling.d) {
+            *p = x * d / t;
         }
     }
 
@@ -318,15 +334,7 @@ impl Dae for System {
         &self.weights
     }
 
-    fn residual(
-        &mut self,
-        _t: f64,
-        q: &[f64],
-        a: &[f64],
-        lambda: &[f64],
-        load: f64,
-        r: &mut [f64],
-    ) {
+    fn residual(&mut self, t: f64, q: &[f64], a: &[f64], lambda: &[f64], load: f64, r: &mut [f64]) {
         self.unscale_coordinates(q);
         self.unscale_rates(a, lambda);
         let nq = self.n_q();
@@ -345,12 +353,15 @@ impl Dae for System {
                 *ri -= load * fi;
             }
         }
+        let time = t * self.scaling.scales.time;
         for (k, row) in self.model.rows.iter().enumerate() {
             for &(d, c) in &row.terms {
                 r[d] += c * self.lambda[k];
             }
-            // Phi(q0 + u) = Phi(q0) + Phi_q u: the rows are linear.
-            r[nq + k] = self.phi0[k] + row.terms.iter().map(|&(d, c)| c * self.q[d]).sum::<f64>();
+            // Phi(q0 + u, t) = Phi(q0, 0) + f(0) + Phi_q u - f(t): the rows
+            // are linear.
+            let linear = row.terms.iter().map(|&(d, c)| c * self.q[d]).sum::<f64>();
+            r[nq + k] = self.phi0[k] + linear - row.motion_at(time)[0];
         }
         for b in &self.model.rigids {
             let o = b.offset;
@@ -358,19 +369,15 @@ impl Dae for System {
             r[o + 1] += b.mass * self.a[o + 1];
             r[o + 2] += b.inertia * self.a[o + 2];
         }
-        // Pins: Phi = r_a - r_b at q = q0 + u, and Phi_q^T lambda.
-        let (q0, u) = (&self.model.q0, &self.q);
-        let at = |i: usize| q0[i] + u[i];
-        for (pin, s) in self.model.pins.iter().zip(&self.pin_slots) {
-            let phi = pin.residual(at);
-            let l = [self.lambda[s.row], self.lambda[s.row + 1]];
-            r[nq + s.row] = phi[0];
-            r[nq + s.row + 1] = phi[1];
-            for (point, sign) in [(&pin.a, 1.0), (&pin.b, -1.0)] {
-                point.jacobian(at, &mut self.point_jacobian);
-                for &(d, dr) in &self.point_jacobian {
-                    r[d] += sign * (dr[0] * l[0] + dr[1] * l[1]);
-                }
+        // Nonlinear joints: Phi at q = q0 + u, and Phi_q^T lambda.
+        let at = absolute(&self.model.q0, &self.q);
+        for (joint, s) in self.model.nonlinear.iter().zip(&self.joint_slots) {
+            let l = &self.lambda[s.row..s.row + joint.rows()];
+            joint.evaluate(at, l, &mut self.eval);
+            r[nq + s.row..nq + s.row + joint.rows()]
+                .copy_from_slice(&self.eval.phi[..joint.rows()]);
+            for &(k, d, v) in &self.eval.jacobian {
+                r[d] += v * l[k];
             }
         }
         if !self.row_scale.is_empty() {
@@ -389,8 +396,8 @@ impl Dae for System {
         c_stiff: f64,
         vals: &mut [f64],
     ) {
-        // Linear rows: Phi_qq = 0; pins add their Jacobian and, through the
-        // rigid angles, Phi_qq lambda.
+        // Linear rows: Phi_qq = 0; nonlinear joints add their Jacobian and
+        // the curvature (Phi_q^T lambda)_q.
         self.unscale_coordinates(q);
         for (r, l) in lambda.iter().enumerate() {
             self.lambda[r] = l * self.scaling.lambda_factor(r);
@@ -411,28 +418,75 @@ impl Dae for System {
                 }
             }
         }
-        let (q0, u) = (&self.model.q0, &self.q);
-        let at = |i: usize| q0[i] + u[i];
-        for (pin, s) in self.model.pins.iter().zip(&self.pin_slots) {
-            let l = [self.lambda[s.row], self.lambda[s.row + 1]];
-            for (point, sign, slots, angle) in [
-                (&pin.a, 1.0, &s.a, s.a_angle),
-                (&pin.b, -1.0, &s.b, s.b_angle),
-            ] {
-                point.jacobian(at, &mut self.point_jacobian);
-                for (&(_, dr), sl) in self.point_jacobian.iter().zip(slots) {
-                    vals[sl[0]] += sign * dr[0];
-                    vals[sl[1]] += sign * dr[1];
-                    vals[sl[2]] += sign * dr[0];
-                    vals[sl[3]] += sign * dr[1];
-                }
-                if let (Some(slot), Some((_, c))) = (angle, point.curvature(at)) {
-                    vals[slot] += c_stiff * sign * (c[0] * l[0] + c[1] * l[1]);
+        let at = absolute(&self.model.q0, &self.q);
+        for (joint, s) in self.model.nonlinear.iter().zip(&self.joint_slots) {
+            let l = &self.lambda[s.row..s.row + joint.rows()];
+            joint.evaluate(at, l, &mut self.eval);
+            for (&(_, _, v), sl) in self.eval.jacobian.iter().zip(&s.jacobian) {
+                vals[sl[0]] += v;
+                vals[sl[1]] += v;
+            }
+            if c_stiff != 0.0 {
+                for (&(_, _, v), &sl) in self.eval.curvature.iter().zip(&s.curvature) {
+                    vals[sl] += c_stiff * v;
                 }
             }
         }
         for (v, s) in vals.iter_mut().zip(&self.slot_scale) {
             *v *= s;
+        }
+    }
+
+    fn constraint_rate(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) {
+        // Physical: Phi_q v - f'(t); scaled: C T (Phi_q v + Phi_t) with
+        // v = D v* / T.
+        self.unscale_coordinates(q);
+        let time = self.scaling.scales.time;
+        self.unscale_velocities(v);
+        let v = &self.a;
+        for (k, row) in self.model.rows.iter().enumerate() {
+            let rate = row.terms.iter().map(|&(d, c)| c * v[d]).sum::<f64>();
+            out[k] = rate - row.motion_at(t * time)[1];
+        }
+        let at = absolute(&self.model.q0, &self.q);
+        for (joint, s) in self.model.nonlinear.iter().zip(&self.joint_slots) {
+            joint.evaluate(at, &[0.0; 2], &mut self.eval);
+            out[s.row..s.row + joint.rows()].fill(0.0);
+            for &(k, d, x) in &self.eval.jacobian {
+                out[s.row + k] += x * v[d];
+            }
+        }
+        for (o, c) in out.iter_mut().zip(&self.scaling.c) {
+            *o *= c * time;
+        }
+    }
+
+    fn acceleration_rhs(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) {
+        // Physical: f''(t) for a linear row, -v^T Phi_r,qq v for a nonlinear
+        // one (its curvature with lambda = e_r); scaled: C T^2 gamma.
+        self.unscale_coordinates(q);
+        let time = self.scaling.scales.time;
+        self.unscale_velocities(v);
+        let v = &self.a;
+        for (k, row) in self.model.rows.iter().enumerate() {
+            out[k] = row.motion_at(t * time)[2];
+        }
+        let at = absolute(&self.model.q0, &self.q);
+        for (joint, s) in self.model.nonlinear.iter().zip(&self.joint_slots) {
+            for k in 0..joint.rows() {
+                let mut e = [0.0; 2];
+                e[k] = 1.0;
+                joint.evaluate(at, &e, &mut self.eval);
+                out[s.row + k] = -self
+                    .eval
+                    .curvature
+                    .iter()
+                    .map(|&(i, j, h)| h * v[i] * v[j])
+                    .sum::<f64>();
+            }
+        }
+        for (o, c) in out.iter_mut().zip(&self.scaling.c) {
+            *o *= c * time * time;
         }
     }
 

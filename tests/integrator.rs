@@ -52,6 +52,9 @@ impl Dae for Oscillator {
     ) {
         vals[0] = c_mass * self.m + c_stiff * self.k;
     }
+    // No constraints: nothing to write.
+    fn constraint_rate(&mut self, _t: f64, _q: &[f64], _v: &[f64], _out: &mut [f64]) {}
+    fn acceleration_rhs(&mut self, _t: f64, _q: &[f64], _v: &[f64], _out: &mut [f64]) {}
     fn check_state(&mut self, _q: &[f64]) -> Result<(), Violation> {
         Ok(())
     }
@@ -69,9 +72,15 @@ fn error_at_one(method: Method, h: f64) -> f64 {
     let mut newton = Newton::new(&dae, options).unwrap();
     let steps = (1.0 / h).round() as usize;
     let mut last = 0.0;
-    integrate(&mut dae, &mut newton, method, &[1.0], h, steps, |s| {
-        last = s.q[0]
-    })
+    integrate(
+        &mut dae,
+        &mut newton,
+        method,
+        (&[1.0], &[0.0]),
+        h,
+        steps,
+        |s| last = s.q[0],
+    )
     .unwrap();
     (last - omega.cos()).abs()
 }

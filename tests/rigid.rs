@@ -275,13 +275,4 @@ fn beams_welded_end_to_end_deflect_as_one_cantilever() {
     let exact = flexmb::samples::cantilever_exact_tip();
     let tip = eq.sensor("tip").unwrap()[1];
     assert!(((tip - exact) / exact).abs() < 1e-5, "{tip:e} vs {exact:e}");
-    // A beam node welded to a rigid body is not supported yet: a clear error.
-    let mut w = rod(0.0);
-    w["bodies"]["b"] = beam(0.5 * L * (-std::f64::consts::FRAC_PI_2).cos());
-    w["joints"].as_array_mut().unwrap().push(
-        json!({"type": "weld", "body": "b", "node": 0, "to": {"body": "rod", "point": [0.5, 0.0]}}),
-    );
-    let (loc, m) = invalid(&w);
-    assert_eq!(loc, "joints[1]");
-    assert!(m.contains("not supported yet"), "{m}");
 }

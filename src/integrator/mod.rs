@@ -4,6 +4,8 @@
 //! M q'' + Q(q, t) + Phi_q^T lambda = 0,     Phi(q, t) = 0
 //! ```
 //!
+//! from a consistent initial state (see [`consistent_initial_state`]).
+//!
 //! (external forces are part of `Q`). The integrators only see the [`Dae`]
 //! contract, so they run the same on a scaled beam system and on a toy
 //! problem (see the tests).
@@ -14,6 +16,7 @@ mod statics;
 
 pub use newmark::{Method, State, integrate};
 pub use newton::{JacobianPolicy, Newton, NewtonOptions, Stats};
+pub use newton::{Projection, consistent_initial_state};
 pub use statics::solve_static;
 
 use crate::error::Violation;
@@ -49,6 +52,14 @@ pub trait Dae {
         c_stiff: f64,
         vals: &mut [f64],
     );
+    /// The velocity-level constraint residual `Phi_q(q) v + Phi_t(t)`
+    /// (length `n_lambda`): zero for velocities consistent with the
+    /// constraints.
+    fn constraint_rate(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]);
+    /// The right-hand side `gamma` of the acceleration-level constraints
+    /// `Phi_q a = gamma = -(Phi_q v)_q v - 2 Phi_qt v - Phi_tt` (length
+    /// `n_lambda`).
+    fn acceleration_rhs(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]);
     /// Checks that an accepted state is physical (e.g. strain bounds).
     fn check_state(&mut self, q: &[f64]) -> Result<(), Violation>;
     /// Physical time (s) of the DAE's time `t` (for messages).

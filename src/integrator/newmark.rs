@@ -89,15 +89,16 @@ fn hht_offset(
     offset[nq..].fill(0.0);
 }
 
-/// Integrates `dae` from `q0` at rest over `steps` steps of size `h`,
-/// calling `observe` at t = 0 and after every step. All buffers are
-/// allocated before the first step.
+/// Integrates `dae` from the state `(q0, v0)` (consistent with the
+/// constraints: see [`super::consistent_initial_state`]) over `steps`
+/// steps of size `h`, calling `observe` at t = 0 and after every step. All
+/// buffers are allocated before the first step.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<D: Dae>(
     dae: &mut D,
     newton: &mut Newton,
     method: Method,
-    q0: &[f64],
+    (q0, v0): (&[f64], &[f64]),
     h: f64,
     steps: usize,
     mut observe: impl FnMut(&State),
@@ -105,7 +106,7 @@ pub fn integrate<D: Dae>(
     let (nq, nl) = (dae.n_q(), dae.n_lambda());
     let (beta, gamma, alpha) = method.parameters();
     let mut q = q0.to_vec();
-    let mut v = vec![0.0; nq];
+    let mut v = v0.to_vec();
     let mut a = vec![0.0; nq];
     let mut lambda = vec![0.0; nl];
     let mut q_tilde = vec![0.0; nq];
@@ -118,7 +119,7 @@ pub fn integrate<D: Dae>(
     };
     dae.check_state(&q).map_err(|v| v.at(at(dae, 0)))?;
     newton
-        .initial_acceleration(dae, 0.0, &q, &mut a, &mut lambda)
+        .initial_acceleration(dae, 0.0, (&q, &v), &mut a, &mut lambda)
         .map_err(|f| f.at(at(dae, 0), SINGULAR_DYNAMIC))?;
     observe(&State {
         step: 0,

@@ -195,32 +195,77 @@ impl Newton {
         Ok(s)
     }
 
-    /// Solves `[M, Phi_q^T; Phi_q, 0] [a; lambda] = [-(Q_int - F_ext); 0]`
-    /// for the consistent initial acceleration of a state at rest (where the
-    /// acceleration right-hand side of scleronomic constraints vanishes).
-    pub(crate) fn initial_acceleration(
+    /// Factorises `[c_mass M + c_stiff K_t, Phi_q^T; Phi_q, 0]` at `q` with
+    /// zero multipliers; returns the constraint scale `s` of
+    /// [`Newton::factor`]. Never reused for the steps.
+    fn factor_at(
         &mut self,
         dae: &mut impl Dae,
         t: f64,
         q: &[f64],
+        (c_mass, c_stiff): (f64, f64),
+    ) -> Result<f64, Failure> {
+        self.factored = None;
+        self.lambda_start.fill(0.0);
+        dae.iteration_matrix(t, q, &self.lambda_start, c_mass, c_stiff, &mut self.vals);
+        let s = self.factor()?;
+        self.factored = None;
+        Ok(s)
+    }
+
+    /// The coefficients `(c_mass, 1)` of the projection norm `K_t + c_mass M`:
+    /// `c_mass` is `1e-9` of the largest diagonal ratio of `K_t` to `M`, so
+    /// the norm measures elastic deformation and only separates rigid
+    /// motions by their kinetic energy (1 when nothing is elastic).
+    fn projection_norm(&mut self, dae: &mut impl Dae, t: f64, q: &[f64]) -> (f64, f64) {
+        self.lambda_start.fill(0.0);
+        let mut largest = [0.0; 2];
+        for (k, c) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
+            dae.iteration_matrix(t, q, &self.lambda_start, c.0, c.1, &mut self.vals);
+            largest[k] = self
+                .diag_slots
+                .iter()
+                .map(|&d| self.vals[d].abs())
+                .fold(0.0, f64::max);
+        }
+        let ratio = largest[1] / largest[0];
+        if ratio > 0.0 && ratio.is_finite() {
+            (1e-9 * ratio, 1.0)
+        } else {
+            (1.0, 0.0)
+        }
+    }
+
+    /// Solves `[A, Phi_q^T; Phi_q, 0] [x; mu] = [f; g]` on the last
+    /// [`Newton::factor_at`] (`rhs` holds `[f; g]` and receives `[x; mu]`).
+    fn solve_factored(&mut self, nq: usize, s: f64) -> Result<(), Failure> {
+        self.rhs[nq..].iter_mut().for_each(|x| *x *= s);
+        self.lu.solve_in_place(&mut self.rhs)?;
+        self.rhs[nq..].iter_mut().for_each(|x| *x *= s);
+        Ok(())
+    }
+
+    /// Solves `[M, Phi_q^T; Phi_q, 0] [a; lambda] = [-(Q_int - F_ext); gamma]`
+    /// for the initial acceleration and multipliers of a consistent state.
+    pub(crate) fn initial_acceleration(
+        &mut self,
+        dae: &mut impl Dae,
+        t: f64,
+        state: (&[f64], &[f64]),
         a: &mut [f64],
         lambda: &mut [f64],
     ) -> Result<(), Failure> {
+        let (q, v) = state;
         let nq = dae.n_q();
         a.fill(0.0);
         lambda.fill(0.0);
+        let s = self.factor_at(dae, t, q, (1.0, 0.0))?;
         dae.residual(t, q, a, lambda, 1.0, &mut self.rhs);
-        dae.iteration_matrix(t, q, lambda, 1.0, 0.0, &mut self.vals);
-        let s = self.factor()?;
-        self.rhs.iter_mut().for_each(|x| *x = -*x);
-        self.rhs[nq..].fill(0.0);
-        self.lu.solve_in_place(&mut self.rhs)?;
+        self.rhs[..nq].iter_mut().for_each(|x| *x = -*x);
+        dae.acceleration_rhs(t, q, v, &mut self.rhs[nq..]);
+        self.solve_factored(nq, s)?;
         a.copy_from_slice(&self.rhs[..nq]);
-        for (l, x) in lambda.iter_mut().zip(&self.rhs[nq..]) {
-            *l = s * x;
-        }
-        // A mass-only matrix: not reusable for the steps.
-        self.factored = None;
+        lambda.copy_from_slice(&self.rhs[nq..]);
         Ok(())
     }
 
@@ -352,4 +397,117 @@ impl Newton {
             },
         ))
     }
+}
+
+/// How far an initial state was from the constraints, in the DAE's units:
+/// the largest `|Phi|` and `|Phi_q v + Phi_t|` before projection, each
+/// with its constraint row.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Projection {
+    /// Largest position-level residual before projection, and its row.
+    pub position: (f64, usize),
+    /// Largest velocity-level residual before projection (after the
+    /// positions were projected), and its row.
+    pub velocity: (f64, usize),
+}
+
+/// `(max |x_r|, r)`.
+fn largest(x: &[f64]) -> (f64, usize) {
+    x.iter().enumerate().fold(
+        (0.0, 0),
+        |m, (r, y)| if y.abs() > m.0 { (y.abs(), r) } else { m },
+    )
+}
+
+/// Makes `(q, v)` consistent with the constraints at time `t`: positions
+/// by the projection iterated to convergence,
+///
+/// ```text
+/// [K_t + c M, Phi_q^T; Phi_q, 0] [dq; mu] = [0; -Phi(q, t)],   q += dq,
+/// ```
+///
+/// (Newton steps until the weighted increment is below the tolerance),
+/// then velocities by one solve of the same system with
+/// `-(Phi_q v + Phi_t)`. The norm `K_t + c M` with a tiny `c` (see
+/// [`Newton::projection_norm`]) makes the correction the least *elastic*
+/// one: a beam attached to moving bodies starts moving rigidly with them
+/// where it can, instead of being kicked into vibration, and rigid bodies
+/// take the correction of least kinetic energy. Returns the
+/// residuals it removed; a state consistent to round-off moves by
+/// round-off only.
+pub fn consistent_initial_state(
+    dae: &mut impl Dae,
+    newton: &mut Newton,
+    t: f64,
+    q: &mut [f64],
+    v: &mut [f64],
+) -> Result<Projection, Error> {
+    let at0 = At {
+        time: dae.physical_time(t),
+        step: 0,
+    };
+    let (nq, n) = (dae.n_q(), dae.n_q() + dae.n_lambda());
+    let mut p = Projection::default();
+    if n == nq {
+        return Ok(p);
+    }
+    let fail = |f: Failure| {
+        f.at(
+            at0.clone(),
+            "the constraint Jacobian is singular at the initial state",
+        )
+    };
+    let mut phi = vec![0.0; n];
+    let zeros = vec![0.0; n];
+    for it in 0..=newton.max_iterations {
+        dae.residual(t, q, &zeros[..nq], &zeros[nq..], 0.0, &mut phi);
+        let (violation, row) = largest(&phi[nq..]);
+        if it == 0 {
+            p.position = (violation, row);
+        }
+        if violation == 0.0 {
+            break;
+        }
+        if it == newton.max_iterations {
+            return Err(Error::NewtonFailed {
+                at: at0.clone(),
+                iterations: it,
+                increment: violation,
+            });
+        }
+        let norm = newton.projection_norm(dae, t, q);
+        let s = newton.factor_at(dae, t, q, norm).map_err(&fail)?;
+        newton.rhs[..nq].fill(0.0);
+        for (r, x) in newton.rhs[nq..].iter_mut().zip(&phi[nq..]) {
+            *r = -x;
+        }
+        newton.solve_factored(nq, s).map_err(&fail)?;
+        let mut increment: f64 = 0.0;
+        for ((qi, dq), w) in q
+            .iter_mut()
+            .zip(&newton.rhs[..nq])
+            .zip(dae.increment_weights())
+        {
+            *qi += dq;
+            increment = increment.max((w * dq).abs());
+        }
+        if increment <= newton.tolerance {
+            break;
+        }
+    }
+    dae.constraint_rate(t, q, v, &mut phi[nq..]);
+    p.velocity = largest(&phi[nq..]);
+    if p.velocity.0 > 0.0 {
+        let norm = newton.projection_norm(dae, t, q);
+        let s = newton.factor_at(dae, t, q, norm).map_err(&fail)?;
+        newton.rhs[..nq].fill(0.0);
+        for (r, x) in newton.rhs[nq..].iter_mut().zip(&phi[nq..]) {
+            *r = -x;
+        }
+        newton.solve_factored(nq, s).map_err(&fail)?;
+        for (vi, dv) in v.iter_mut().zip(&newton.rhs[..nq]) {
+            *vi += dv;
+        }
+    }
+    Ok(p)
 }

@@ -5,9 +5,11 @@
 pub mod beam;
 mod build;
 pub mod joint;
+mod rank;
+pub mod shape;
 
 pub use beam::AncfElement;
-pub use joint::{ConstraintRow, Pin, Point, RowKind};
+pub use joint::{ConstraintRow, Equation, Nonlinear, Point, Polynomial, RowKind};
 
 use crate::scene::{EnergyKind, SolverDef};
 
@@ -73,12 +75,15 @@ impl RigidBody {
 }
 
 /// What a sensor records.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum SensorKind {
-    /// The position of a point: a beam node or a rigid-body point.
+    /// The position of a point: a beam node or point, or a rigid-body point.
     Position(Point),
     /// An energy of the whole system.
     Energy(EnergyKind),
+    /// The reactions of one joint: `-lambda_r` of its constraint rows `r`
+    /// (global constraint indices), each with its component name.
+    Reaction(Vec<(usize, &'static str)>),
 }
 
 /// Length of the longest beam (m).
@@ -133,11 +138,13 @@ pub struct Model {
     pub rigids: Vec<RigidBody>,
     /// Coordinates that are angles (rigid bodies): not scaled by lengths.
     pub angles: Vec<usize>,
-    /// Linear constraint equations (beam joints), in joint order.
+    /// Initial velocities (m/s, rad/s; zero for beams); made consistent
+    /// with the constraints before a run.
+    pub v0: Vec<f64>,
+    /// Linear constraint equations, in joint order.
     pub rows: Vec<ConstraintRow>,
-    /// Revolute joints involving a rigid-body point: two equations each,
-    /// numbered after `rows`.
-    pub pins: Vec<Pin>,
+    /// Nonlinear constraint equations, numbered after `rows`.
+    pub nonlinear: Vec<Nonlinear>,
     /// Constant external generalised force (gravity and point loads), or
     /// `None` when the scene has neither.
     pub external_force: Option<Vec<f64>>,
@@ -166,9 +173,31 @@ impl Model {
         longest(&self.beams).max(rigid)
     }
 
-    /// Number of constraint equations: linear rows, then two per pin.
+    /// Number of constraint equations: linear rows, then the nonlinear ones.
     pub fn n_constraints(&self) -> usize {
-        self.rows.len() + 2 * self.pins.len()
+        self.rows.len() + self.nonlinear.iter().map(Nonlinear::rows).sum::<usize>()
+    }
+
+    /// Every constraint equation's dimension, in the global row order.
+    pub fn row_kinds(&self) -> impl Iterator<Item = RowKind> + '_ {
+        let nonlinear = self
+            .nonlinear
+            .iter()
+            .flat_map(|j| std::iter::repeat_n(j.kind(), j.rows()));
+        self.rows.iter().map(|r| r.kind).chain(nonlinear)
+    }
+
+    /// Every constraint equation's joint and reaction name, in the global
+    /// row order.
+    pub fn row_labels(&self) -> impl Iterator<Item = (usize, &'static str)> + '_ {
+        let nonlinear = self
+            .nonlinear
+            .iter()
+            .flat_map(|j| j.labels().iter().map(|&l| (j.joint, l)));
+        self.rows
+            .iter()
+            .map(|r| (r.joint, r.label))
+            .chain(nonlinear)
     }
 
     /// Energies of the physical state with displacements `u = q - q0` and
