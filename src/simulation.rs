@@ -11,7 +11,7 @@ use crate::integrator::{self, Newton, NewtonOptions, Stats};
 use crate::model::{Model, RowKind, SensorKind};
 use crate::output::{Recorder, RunReport, StaticReport, Trajectory};
 use crate::scaling::Scales;
-use crate::scene::{Scene, SolverDef, StepPolicy};
+use crate::scene::{ScalesDef, Scene, SolverDef, StepPolicy};
 use crate::system::System;
 
 /// Upper bound on the steps of one run (the recorder stores every step).
@@ -255,6 +255,23 @@ impl Simulation {
             wall_time_s: start.elapsed().as_secs_f64(),
         })
     }
+}
+
+/// `scene` through the non-dimensional layer with `scales` and its step
+/// given as `h* = h / T`: the run that must equal the dimensional one to
+/// round-off (the invariant of [`crate::scaling`]).
+pub fn non_dimensional(scene: &Scene, scales: ScalesDef) -> Result<Scene> {
+    let model = Model::from_scene(scene)?;
+    let (h, _) = step_plan(
+        &scene.solver,
+        Scales::from_def(&model, scene.solver.scales)?,
+    );
+    let time = Scales::from_def(&model, scales)?.time;
+    let mut nd = scene.clone();
+    nd.solver.scales = scales;
+    nd.solver.step_policy = StepPolicy::Scaled;
+    nd.solver.step = h / time;
+    Ok(nd)
 }
 
 /// Builds and integrates `scene` (wall time includes the build).

@@ -457,18 +457,25 @@ impl Builder<'_> {
             }
             (Attachment::Node(bi, i), Some(Attachment::Rigid(k, _)))
             | (Attachment::Rigid(k, _), Some(Attachment::Node(bi, i))) => {
-                // r_s x R(theta) a = 0 with a the slope's initial direction
+                // R(theta) e x r_s = 0 with e the slope's initial direction
                 // in the body frame: the slope stays along that body axis.
+                // The joint's own body is the cross product's `a`, so the
+                // reaction is the moment on it.
                 let theta = self.q0[angle(k)];
-                let axis = to_local(theta, self.slope_direction((bi, i)));
+                let slope = Point::Node(slope((bi, i)));
+                let axis = Point::Axis {
+                    angle: angle(k),
+                    local: to_local(theta, self.slope_direction((bi, i))),
+                };
+                let (a, d) = match a {
+                    Attachment::Node(..) => (slope, axis),
+                    _ => (axis, slope),
+                };
                 self.nonlinear.push(Nonlinear {
                     equation: Equation::Cross {
-                        a: Point::Node(slope((bi, i))),
+                        a,
                         b: Point::Ground([0.0, 0.0]),
-                        d: Point::Axis {
-                            angle: angle(k),
-                            local: axis,
-                        },
+                        d,
                         kind: RowKind::Dimensionless,
                     },
                     joint,

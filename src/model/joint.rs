@@ -10,7 +10,7 @@
 //! * [`Nonlinear`]: equations built from [`Point`]s whose positions depend
 //!   nonlinearly on a rigid body's angle: a coincidence `r_a - r_b = 0`
 //!   (revolute with a rigid point, 2 equations) or a cross product
-//!   `(r_a - r_b) x d = 0` (a point on a line: prismatic; or two directions
+//!   `d x (r_a - r_b) = 0` (a point on a line: prismatic; or two directions
 //!   aligned: a weld between a beam slope and a rigid body, 1 equation).
 //!   They are scleronomic; their Jacobian and the curvature term
 //!   `(Phi_q^T lambda)_q` are evaluated at every matrix refresh.
@@ -240,9 +240,11 @@ pub enum Equation {
         /// Second point.
         b: Point,
     },
-    /// `(r_a - r_b) x d = 0` (1 row): `r_a` on the line through `r_b`
+    /// `d x (r_a - r_b) = 0` (1 row): `r_a` on the line through `r_b`
     /// along `d` (a prismatic joint, m), or with `b` a zero ground vector,
     /// the direction `a` parallel to `d` (an alignment, dimensionless).
+    /// The order makes `-lambda` the force on `a` along the left normal of
+    /// `d` (N), or the counter-clockwise moment on the body of `a` (N m).
     Cross {
         /// Point (or direction) whose offset from `b` must be parallel to `d`.
         a: Point,
@@ -336,7 +338,7 @@ impl Nonlinear {
             }
             Equation::Cross { a, b, d, .. } => {
                 let (ra, rb) = (a.position(q), b.position(q));
-                [cross([ra[0] - rb[0], ra[1] - rb[1]], d.position(q)), 0.0]
+                [cross(d.position(q), [ra[0] - rb[0], ra[1] - rb[1]]), 0.0]
             }
         }
     }
@@ -377,24 +379,24 @@ impl Nonlinear {
                     .chain(out.point_b.iter().map(|&e| (e, -1.0)));
                 for ((du_dof, du), sign) in u_entries {
                     let du = [sign * du[0], sign * du[1]];
-                    out.jacobian.push((0, du_dof, cross(du, w)));
-                    // Mixed second derivatives du x dw, symmetric.
+                    out.jacobian.push((0, du_dof, cross(w, du)));
+                    // Mixed second derivatives dw x du, symmetric.
                     for &(dw_dof, dw) in &out.point_d {
-                        let v = l * cross(du, dw);
+                        let v = l * cross(dw, du);
                         out.curvature.push((du_dof, dw_dof, v));
                         out.curvature.push((dw_dof, du_dof, v));
                     }
                 }
                 for &(dw_dof, dw) in &out.point_d {
-                    out.jacobian.push((0, dw_dof, cross(u, dw)));
+                    out.jacobian.push((0, dw_dof, cross(dw, u)));
                 }
                 for (p, sign) in [(a, 1.0), (b, -1.0)] {
                     if let Some((dof, c)) = p.curvature(q) {
-                        out.curvature.push((dof, dof, l * sign * cross(c, w)));
+                        out.curvature.push((dof, dof, l * sign * cross(w, c)));
                     }
                 }
                 if let Some((dof, c)) = d.curvature(q) {
-                    out.curvature.push((dof, dof, l * cross(u, c)));
+                    out.curvature.push((dof, dof, l * cross(c, u)));
                 }
             }
         }

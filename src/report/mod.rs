@@ -35,6 +35,7 @@ use crate::scene::{NewmarkDef, ScalesDef, Scene, StepPolicy};
 use crate::simulation::{self, Run};
 
 pub use analysis::{cost_at, error_levels, pareto_front, quantile};
+pub use plot::line_chart;
 
 /// The CSV's header line.
 pub const CSV_HEADER: &str = "case,path,step_policy,elements,step_s,error,error_kind,\
