@@ -53,6 +53,9 @@ struct JointSlots {
     curvature: Vec<usize>,
 }
 
+/// Matrix entries `(row, column)` of the global system.
+type Entries = Vec<(usize, usize)>;
+
 /// The DAE of a [`Model`] under a [`Scaling`].
 pub struct System {
     model: Model,
@@ -100,7 +103,7 @@ impl System {
         let mut eval = Evaluation::new();
         let unit = [1.0; 2];
         let mut first = nr;
-        let joint_entries: Vec<(usize, Vec<(usize, usize)>, Vec<(usize, usize)>)> = model
+        let joint_entries: Vec<(usize, Entries, Entries)> = model
             .nonlinear
             .iter()
             .map(|j| {

@@ -506,6 +506,31 @@ pub(crate) fn figures(
     Ok(files)
 }
 
+/// Writes a one-panel SVG line chart (800 x 480 px) of `series`, each a
+/// legend label and its `(x, y)` points, cycling through the report's
+/// colours: the plot the examples draw.
+pub fn line_chart(
+    path: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<()> {
+    let colors = [BLUE, ORANGE, GREEN, GREY];
+    let panel = Panel {
+        title: title.to_string(),
+        x_label: x_label.to_string(),
+        y_label: y_label.to_string(),
+        x_log: false,
+        y_log: false,
+        series: series
+            .iter()
+            .zip(colors.iter().cycle())
+            .map(|((label, points), &c)| Series::line(label, points.clone(), c))
+            .collect(),
+    };
+    write_svg(path, (800, 480), &[panel])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -551,29 +576,4 @@ mod tests {
         }
         let _ = std::fs::remove_file(&path);
     }
-}
-
-/// Writes a one-panel SVG line chart (800 x 480 px) of `series`, each a
-/// legend label and its `(x, y)` points, cycling through the report's
-/// colours: the plot the examples draw.
-pub fn line_chart(
-    path: &Path,
-    title: &str,
-    (x_label, y_label): (&str, &str),
-    series: &[(&str, Vec<(f64, f64)>)],
-) -> Result<()> {
-    let colors = [BLUE, ORANGE, GREEN, GREY];
-    let panel = Panel {
-        title: title.to_string(),
-        x_label: x_label.to_string(),
-        y_label: y_label.to_string(),
-        x_log: false,
-        y_log: false,
-        series: series
-            .iter()
-            .zip(colors.iter().cycle())
-            .map(|((label, points), &c)| Series::line(label, points.clone(), c))
-            .collect(),
-    };
-    write_svg(path, (800, 480), &[panel])
 }
