@@ -307,7 +307,9 @@ impl Recorder {
                 self.v[i] = v[i] * self.d[i] / self.time;
             }
             let e = model.energies(&self.u, &self.v);
-            for (c, &k) in channels.by_ref().zip(&self.energies) {
+            // Energies first in the zip: it stops when they run out,
+            // without taking the next (reaction) channel.
+            for (&k, c) in self.energies.iter().zip(channels.by_ref()) {
                 c.push(e.get(k));
             }
         }

@@ -58,6 +58,9 @@ pub struct Newton {
     lambda_start: Vec<f64>,
     /// Slots of the coordinate-block diagonal.
     diag_slots: Vec<usize>,
+    /// Weight of a multiplier increment (of `lambda / s`) in the
+    /// convergence test: the largest coordinate weight, a position's.
+    multiplier_weight: f64,
     /// Slots of the `Phi_q` and `Phi_q^T` blocks.
     constraint_slots: Vec<usize>,
     /// The factorisation in `lu`: its mass coefficient and constraint scale,
@@ -123,7 +126,8 @@ impl From<LuFailure> for Failure {
 /// Newton's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonOptions {
-    /// Tolerance on the weighted increment `max_i |w_i dq_i|`.
+    /// Tolerance on the weighted increment `max_i |w_i dq_i|` (and on the
+    /// multipliers' increment, see [`Newton::solve`]).
     pub tolerance: f64,
     /// Iteration budget per solve.
     pub max_iterations: usize,
@@ -155,6 +159,7 @@ impl Newton {
             a: vec![0.0; nq],
             q_start: vec![0.0; nq],
             lambda_start: vec![0.0; n - nq],
+            multiplier_weight: dae.increment_weights().iter().copied().fold(0.0, f64::max),
             diag_slots: (0..nq)
                 .map(|i| p.slot(i, i).expect("diagonal in pattern"))
                 .collect(),
@@ -273,7 +278,8 @@ impl Newton {
     /// the residual `r(q, a, lambda) + offset` with `a = c_mass (q - q_tilde)`
     /// (`offset` adds to the coordinate rows; HHT uses it, see
     /// [`super::newmark`]). Converged when the weighted increment `|dq|_w`
-    /// is below the tolerance. On success `q`, `lambda` hold the solution; returns the
+    /// and the multipliers' increment `|d lambda / s|` (weighted as a
+    /// position) are below the tolerance. On success `q`, `lambda` hold the solution; returns the
     /// iterations used.
     pub(crate) fn solve(
         &mut self,
@@ -358,8 +364,13 @@ impl Newton {
                 *qi += dq;
                 increment = f64::max(increment, (w * dq).abs());
             }
+            // The multipliers' increment, in the solve's unknown lambda / s
+            // (s ~ c_mass M + K: the coordinate change the force change
+            // would cause), weighted like a position: a stale Phi_q can
+            // leave lambda wrong while q has converged.
             for (l, x) in lambda.iter_mut().zip(&self.rhs[nq..]) {
                 *l += s * x;
+                increment = f64::max(increment, (self.multiplier_weight * x).abs());
             }
             if !increment.is_finite() {
                 return Err((it, Failure::NonFinite("Newton increment")));

@@ -823,6 +823,10 @@ fn check_rank(
             entries.push((row, n.joint));
         }
     }
+    // In joint order, so that the first dependent row found belongs to the
+    // later of the joints involved (the stable sort keeps each joint's
+    // rows in order).
+    entries.sort_by_key(|(_, joint)| *joint);
     let jacobian: Vec<rank::JacobianRow> = entries
         .iter()
         .map(|(e, joint)| rank::JacobianRow {
