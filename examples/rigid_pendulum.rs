@@ -13,7 +13,8 @@
 //!
 //! Run: `cargo run --release --example rigid_pendulum`
 
-use flexmb::scene::{BodyDef, HhtDef, JointDef, NodeRef, PointJoint, Scene, SensorDef};
+use flexmb::integrator::JacobianPolicy;
+use flexmb::scene::{BodyDef, HhtDef, JointDef, NodeRef, PointJoint, ScalesDef, Scene, SensorDef};
 use flexmb::{samples, simulation};
 
 const L: f64 = 1.0;
@@ -80,6 +81,36 @@ fn main() -> flexmb::Result<()> {
         run.stats.steps, run.wall_time_s
     );
     assert!(err < 1e-4, "rigid period {p} vs {exact}");
+    // Both through the non-dimensional layer at h* = h / T: the rigid rod
+    // with custom scales (no beam to take the paper's from), the paper's
+    // beam with the paper's. Full Newton: modified Newton's refresh
+    // decisions can tip over on round-off between the paths, and then
+    // their results differ at the Newton tolerance (2e-8 m, measured).
+    for (mut scene, scales) in [
+        (
+            rigid_scene()?,
+            ScalesDef::Custom {
+                length: L,
+                force: 10.0,
+            },
+        ),
+        (beam_scene(193e9), ScalesDef::Paper),
+    ] {
+        scene.solver.jacobian = JacobianPolicy::Full;
+        let dim = simulation::run(&scene)?;
+        let nd = simulation::run(&simulation::non_dimensional(&scene, scales)?)?;
+        let difference = nd
+            .trajectory
+            .max_distance(&dim.trajectory)
+            .into_iter()
+            .map(|(_, d)| d)
+            .fold(0.0, f64::max);
+        println!(
+            "non-dimensional path, T = {:.4} s: max tip difference {difference:.1e} m (bound 1e-9)",
+            nd.scales.time
+        );
+        assert!(difference < 1e-9, "ND and DIM differ by {difference:e} m");
+    }
     let mut previous = f64::INFINITY;
     for e in [193e5, 193e7, 193e9, 193e11] {
         let run = simulation::run(&beam_scene(e))?;
