@@ -99,12 +99,7 @@ fn main() -> flexmb::Result<()> {
         scene.solver.jacobian = JacobianPolicy::Full;
         let dim = simulation::run(&scene)?;
         let nd = simulation::run(&simulation::non_dimensional(&scene, scales)?)?;
-        let difference = nd
-            .trajectory
-            .max_distance(&dim.trajectory)
-            .into_iter()
-            .map(|(_, d)| d)
-            .fold(0.0, f64::max);
+        let difference = nd.trajectory.largest_distance(&dim.trajectory);
         println!(
             "non-dimensional path, T = {:.4} s: max tip difference {difference:.1e} m (bound 1e-9)",
             nd.scales.time

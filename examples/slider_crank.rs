@@ -95,12 +95,7 @@ fn main() -> flexmb::Result<()> {
     let nd = simulation::non_dimensional(&scene, ScalesDef::Paper)?;
     let nd_run = simulation::run(&nd)?;
     let t_nd = nd_run.scales.time;
-    let difference = nd_run
-        .trajectory
-        .max_distance(&run.trajectory)
-        .into_iter()
-        .map(|(_, d)| d)
-        .fold(0.0, f64::max);
+    let difference = nd_run.trajectory.largest_distance(&run.trajectory);
     println!(
         "non-dimensional path (T = {t_nd:.4} s, h* = {:.4e}): max sensor difference {difference:.2e} m (bound 1e-9), {:.3} s wall",
         nd.solver.step, nd_run.wall_time_s

@@ -142,6 +142,15 @@ impl Trajectory {
         Ok(traj)
     }
 
+    /// The largest of [`Trajectory::max_distance`] over all sensors (m):
+    /// how far two runs of one scene are apart.
+    pub fn largest_distance(&self, reference: &Trajectory) -> f64 {
+        self.max_distance(reference)
+            .into_iter()
+            .map(|(_, d)| d)
+            .fold(0.0, f64::max)
+    }
+
     /// Per position sensor present in both, the largest distance (m)
     /// between this history and `reference` (interpolated at this run's
     /// sample times within the reference's time span).

@@ -11,6 +11,9 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
+mod common;
+
+use common::{dense_matrix, residual};
 use flexmb::integrator::Dae;
 use flexmb::scene::{ScalesDef, Scene};
 use flexmb::system::System;
@@ -266,31 +269,6 @@ fn jacobian_scenes() -> Vec<(&'static str, Value)> {
 
 // ---------------------------------------------------------------------------
 // 1. The iteration matrix against central differences of the residual.
-
-/// Dense copy of the iteration matrix `[c_m M + K_t, Phi_q^T; Phi_q, 0]`.
-fn dense_matrix(sys: &mut System, t: f64, q: &[f64], lambda: &[f64], c_mass: f64) -> Vec<Vec<f64>> {
-    let n = sys.pattern().n();
-    let mut vals = vec![0.0; sys.pattern().nnz()];
-    sys.iteration_matrix(t, q, lambda, c_mass, 1.0, &mut vals);
-    let mut m = vec![vec![0.0; n]; n];
-    for (i, j, k) in sys.pattern().entries() {
-        m[i][j] = vals[k];
-    }
-    m
-}
-
-/// Residual as a function of `x = [q; lambda]` with `a = c_m (q - q_ref)`.
-fn residual(sys: &mut System, x: &[f64], q_ref: &[f64], c_mass: f64) -> Vec<f64> {
-    let nq = sys.n_q();
-    let a: Vec<f64> = x[..nq]
-        .iter()
-        .zip(q_ref)
-        .map(|(q, r)| c_mass * (q - r))
-        .collect();
-    let mut r = vec![0.0; x.len()];
-    sys.residual(0.0, &x[..nq], &a, &x[nq..], 1.0, &mut r);
-    r
-}
 
 /// A state off the reference configuration by a few per cent of the model
 /// (slopes: of their element length; angles: up to a few tenths of a

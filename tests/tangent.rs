@@ -3,35 +3,13 @@
 //! checks the global scatter, the constraint blocks and the scaling layer's
 //! congruence together.
 
+mod common;
+
+use common::{dense_matrix, residual};
 use flexmb::integrator::Dae;
 use flexmb::scene::{ScalesDef, Scene};
 use flexmb::system::System;
 use flexmb::{Model, Scales, samples};
-
-/// Dense copy of the iteration matrix `[c_m M + K_t, Phi_q^T; Phi_q, 0]`.
-fn dense_matrix(sys: &mut System, q: &[f64], lambda: &[f64], c_mass: f64) -> Vec<Vec<f64>> {
-    let n = sys.pattern().n();
-    let mut vals = vec![0.0; sys.pattern().nnz()];
-    sys.iteration_matrix(0.0, q, lambda, c_mass, 1.0, &mut vals);
-    let mut m = vec![vec![0.0; n]; n];
-    for (i, j, k) in sys.pattern().entries() {
-        m[i][j] = vals[k];
-    }
-    m
-}
-
-/// Residual as a function of `x = [q; lambda]` with `a = c_m (q - q_ref)`.
-fn residual(sys: &mut System, x: &[f64], q_ref: &[f64], c_mass: f64) -> Vec<f64> {
-    let nq = sys.n_q();
-    let a: Vec<f64> = x[..nq]
-        .iter()
-        .zip(q_ref)
-        .map(|(q, r)| c_mass * (q - r))
-        .collect();
-    let mut r = vec![0.0; x.len()];
-    sys.residual(0.0, &x[..nq], &a, &x[nq..], 1.0, &mut r);
-    r
-}
 
 /// `c_mass` weights the mass block against the stiffness: chosen per case so
 /// that both are visible at the row-wise tolerance.
@@ -52,7 +30,7 @@ fn check(scene: &Scene, scales_def: ScalesDef, c_mass: f64) {
         *xi += 0.03 * (i as f64 * 1.7).sin() / w[i];
     }
     x.extend((0..n - nq).map(|k| 0.5 + k as f64));
-    let analytic = dense_matrix(&mut sys, &x[..nq], &x[nq..], c_mass);
+    let analytic = dense_matrix(&mut sys, 0.0, &x[..nq], &x[nq..], c_mass);
     // Row-wise scale: FD round-off is ~1e-16 of the row's largest term
     // divided by the step, truncation ~h^2; 1e-6 of the row's largest entry
     // is far above both and far below any wrong entry that matters.
