@@ -390,6 +390,32 @@ impl Dae for System {
         }
     }
 
+    fn inertia(&mut self, a: &[f64], out: &mut [f64]) {
+        let t2 = self.scaling.scales.time.powi(2);
+        for ((p, x), d) in self.a.iter_mut().zip(a).zip(&self.scaling.d) {
+            *p = x * d / t2;
+        }
+        out.fill(0.0);
+        for e in &self.elements {
+            let el = &self.model.beams[e.beam].element;
+            let f = el.inertia(&Vec8::from_column_slice(&self.a[e.dof..e.dof + 8]));
+            for i in 0..8 {
+                out[e.dof + i] += f[i];
+            }
+        }
+        for b in &self.model.rigids {
+            let o = b.offset;
+            out[o] += b.mass * self.a[o];
+            out[o + 1] += b.mass * self.a[o + 1];
+            out[o + 2] += b.inertia * self.a[o + 2];
+        }
+        if !self.row_scale.is_empty() {
+            for (o, f) in out.iter_mut().zip(&self.row_scale) {
+                *o *= f;
+            }
+        }
+    }
+
     fn iteration_matrix(
         &mut self,
         _t: f64,

@@ -52,6 +52,9 @@ impl Dae for Oscillator {
     ) {
         vals[0] = c_mass * self.m + c_stiff * self.k;
     }
+    fn inertia(&mut self, a: &[f64], out: &mut [f64]) {
+        out[0] = self.m * a[0];
+    }
     // No constraints: nothing to write.
     fn constraint_rate(&mut self, _t: f64, _q: &[f64], _v: &[f64], _out: &mut [f64]) {}
     fn acceleration_rhs(&mut self, _t: f64, _q: &[f64], _v: &[f64], _out: &mut [f64]) {}

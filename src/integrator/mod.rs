@@ -41,6 +41,9 @@ pub trait Dae {
     /// written to `r` (length `n_q + n_lambda`). `load` scales the external
     /// force (1 in dynamics; the load factor in statics).
     fn residual(&mut self, t: f64, q: &[f64], a: &[f64], lambda: &[f64], load: f64, r: &mut [f64]);
+    /// The inertial force `M a` (length `n_q`): the coordinate rows of
+    /// the residual's `M a` term alone.
+    fn inertia(&mut self, a: &[f64], out: &mut [f64]);
     /// Values of the iteration matrix
     /// `[c_mass M + c_stiff K_t(q, lambda), Phi_q^T ; Phi_q, 0]` on [`Dae::pattern`].
     fn iteration_matrix(

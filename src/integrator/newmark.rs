@@ -113,6 +113,7 @@ pub fn integrate<D: Dae>(
     let mut a_prev = vec![0.0; nq];
     let zeros = vec![0.0; nq];
     let mut offset = vec![0.0; if alpha != 0.0 { nq + nl } else { 0 }];
+    let mut inertia = vec![0.0; if alpha != 0.0 { nq } else { 0 }];
     let at = |dae: &D, k: usize| At {
         time: dae.physical_time(k as f64 * h),
         step: k,
@@ -133,7 +134,7 @@ pub fn integrate<D: Dae>(
     let mut max_step_iterations = 0;
     for k in 1..=steps {
         let t = k as f64 * h;
-        if alpha != 0.0 {
+        if alpha != 0.0 && k == 1 {
             hht_offset(dae, t - h, &q, &lambda, alpha, &zeros, &mut offset);
         }
         // q~ = q_n + h v_n + h^2 (1/2 - beta) a_n; predictor: the
@@ -161,6 +162,16 @@ pub fn integrate<D: Dae>(
             v[i] += h * ((1.0 - gamma) * a[i] + gamma * a_new);
             a_prev[i] = a[i];
             a[i] = a_new;
+        }
+        if alpha != 0.0 {
+            // The next step's HHT term from this step's converged equation
+            // `M a / (1 + alpha) + f_{n+1} + offset_n = 0`, instead of one
+            // more residual: f_{n+1} = -M a_{n+1} / (1 + alpha) - offset_n.
+            dae.inertia(&a, &mut inertia);
+            let c = -alpha / (1.0 + alpha);
+            for (o, m) in offset[..nq].iter_mut().zip(&inertia) {
+                *o = c * (-m / (1.0 + alpha) - *o);
+            }
         }
         dae.check_state(&q).map_err(|v| v.at(at(dae, k)))?;
         observe(&State {

@@ -256,13 +256,18 @@ impl AncfElement {
         s.ke * (self.ea / self.length * s.strain)
     }
 
+    /// Inertial force `M a` (N, N m) of the element.
+    pub fn inertia(&self, a: &Vec8) -> Vec8 {
+        kron_apply(&self.mass4, a)
+    }
+
     /// Inertial and internal force `M a + K_T e + Q_L(e)` (N, N m) of the
     /// element in deformation `d` with accelerations `a`, and its chord
     /// strain.
     pub fn force(&self, d: &Deformation, a: &Vec8) -> (Vec8, f64) {
         let s = self.axial_state(d);
         (
-            kron_apply(&self.mass4, a)
+            self.inertia(a)
                 + kron_apply(&self.bending4, &d.bending_vector())
                 + self.axial_force(&s),
             s.strain,
