@@ -730,3 +730,158 @@ fn sensor_names_must_fit_csv_columns() {
         assert_contains(&m, "CSV");
     }
 }
+
+// ---------------------------------------------------------------- mechanisms
+
+/// The cantilever plus a rigid block at its tip (not yet joined), edited by
+/// `edit`.
+fn with_block(edit: impl FnOnce(&mut Value)) -> String {
+    scene_with(|v| {
+        v["bodies"]["block"] = json!({"type": "rigid", "position": [1.0, 0.0],
+                                      "mass": 1.0, "inertia": 0.01});
+        edit(v);
+    })
+}
+
+fn push_joint(v: &mut Value, joint: Value) {
+    v["joints"].as_array_mut().unwrap().push(joint);
+}
+
+#[test]
+fn bad_prismatic_joints_are_input_errors() {
+    let slider = |extra: Value| {
+        with_block(|v| {
+            let mut j = json!({"type": "prismatic", "body": "block", "ground": [0.0, 0.0], "axis": [1.0, 0.0]});
+            for (k, x) in extra.as_object().unwrap() {
+                j[k] = x.clone();
+            }
+            push_joint(v, j);
+        })
+    };
+    let (loc, m) = invalid(&slider(json!({"axis": [0.0, 0.0]})));
+    assert_eq!(loc, "joints[1].axis");
+    assert_contains(&m, "non-zero direction");
+    let (loc, _) = invalid(&slider(json!({"axis": [f64::MAX, f64::MAX]})));
+    assert_eq!(loc, "joints[1].axis");
+    // A line in a beam is not supported: lines live in ground or rigid bodies.
+    let to_beam = slider(json!({"ground": null, "to": {"body": "beam", "node": 0}}));
+    let (loc, m) = invalid(&to_beam);
+    assert_eq!(loc, "joints[1].to.body");
+    assert_contains(&m, "rigid body");
+    let (loc, m) = invalid(&slider(json!({"ground": null})));
+    assert_eq!(loc, "joints[1]");
+    assert_contains(&m, "exactly one of");
+    // Starting 0.5 m off the line (half the model size): rejected, not projected.
+    let (loc, m) = invalid(&slider(json!({"ground": [0.0, 0.5]})));
+    assert_eq!(loc, "joints[1].axis");
+    assert_contains(&m, "violated by 5.000e-1 m");
+    // A beam point at s has no orientation to lock.
+    let at_s = with_block(|v| {
+        push_joint(
+            v,
+            json!({"type": "prismatic", "body": "beam", "s": 0.5, "ground": [0.0, 0.0], "axis": [1.0, 0.0]}),
+        );
+    });
+    let (loc, _) = invalid(&at_s);
+    assert_eq!(loc, "joints[1].lock_rotation");
+}
+
+#[test]
+fn bad_drivers_are_input_errors() {
+    let driver = |j: Value| with_block(|v| push_joint(v, j));
+    let (loc, m) = invalid(&driver(
+        json!({"type": "driver", "body": "block", "coordinate": "angle"}),
+    ));
+    assert_eq!(loc, "joints[1]");
+    assert_contains(&m, "exactly one of");
+    let (loc, _) = invalid(&driver(
+        json!({"type": "driver", "body": "block", "coordinate": "angle", "polynomial": []}),
+    ));
+    assert_eq!(loc, "joints[1]");
+    let (loc, _) = invalid(&driver(
+        json!({"type": "driver", "body": "block", "coordinate": "x", "speed": 1.0, "polynomial": [1.0]}),
+    ));
+    assert_eq!(loc, "joints[1]");
+    let (loc, m) = invalid(&driver(
+        json!({"type": "driver", "body": "beam", "node": 3, "coordinate": "angle", "speed": 1.0}),
+    ));
+    assert_eq!(loc, "joints[1].coordinate");
+    assert_contains(&m, "rigid hub");
+    let (loc, _) = invalid(&driver(
+        json!({"type": "driver", "body": "block", "coordinate": "angle", "speed": 1.0, "relative_to": "beam"}),
+    ));
+    assert_eq!(loc, "joints[1].relative_to.body");
+    let (loc, _) = invalid(&driver(
+        json!({"type": "driver", "body": "block", "coordinate": "angle", "speed": 1.0, "relative_to": "block"}),
+    ));
+    assert_eq!(loc, "joints[1].relative_to");
+    assert!(
+        parse_error(&driver(
+            json!({"type": "driver", "body": "block", "coordinate": "z", "speed": 1.0})
+        ))
+        .contains("unknown variant")
+    );
+    // Two drivers on one coordinate: the rank check names both.
+    let twice = with_block(|v| {
+        push_joint(
+            v,
+            json!({"type": "driver", "body": "block", "coordinate": "x", "speed": 1.0}),
+        );
+        push_joint(
+            v,
+            json!({"type": "driver", "body": "block", "coordinate": "x", "speed": 2.0}),
+        );
+    });
+    let (loc, m) = over_constrained(&twice);
+    assert_eq!(loc, "joints[2]");
+    assert_contains(&m, "joints[1]");
+}
+
+#[test]
+fn bad_points_sensors_and_shapes_are_input_errors() {
+    let (loc, m) = invalid(&scene_with(|v| {
+        v["sensors"]["mid"] = json!({"body": "beam", "s": 1.5});
+    }));
+    assert_eq!(loc, "sensors.mid.s");
+    assert_contains(&m, "off beam");
+    let (loc, _) = invalid(&scene_with(|v| {
+        v["sensors"]["mid"] = json!({"body": "beam", "s": 0.5, "node": 2});
+    }));
+    assert_eq!(loc, "sensors.mid.node");
+    let (loc, m) = invalid(&scene_with(|v| v["sensors"]["r"] = json!({"reaction": 7})));
+    assert_eq!(loc, "sensors.r.reaction");
+    assert_contains(&m, "1 joints");
+    assert!(
+        parse_error(&scene_with(|v| v["sensors"]["r"] = json!({"reaction": -1})))
+            .contains("reaction")
+    );
+    // A weld at an arc length has no node orientation to lock.
+    let (loc, _) = invalid(&with_block(|v| {
+        push_joint(
+            v,
+            json!({"type": "weld", "body": "block", "to": {"body": "beam", "s": 1.0}}),
+        );
+    }));
+    assert_eq!(loc, "joints[1]");
+    // Shapes: mass and shape together, a missing density, bad sizes.
+    let rigid = |body: Value| with_block(|v| v["bodies"]["block"] = body);
+    let (loc, _) = invalid(&rigid(
+        json!({"type": "rigid", "position": [1.0, 0.0], "mass": 1.0,
+                                         "inertia": 0.01, "shape": {"ball": 0.1}, "density": 1.0}),
+    ));
+    assert_eq!(loc, "bodies.block");
+    let (loc, _) = invalid(&rigid(
+        json!({"type": "rigid", "position": [1.0, 0.0], "shape": {"ball": 0.1}}),
+    ));
+    assert_eq!(loc, "bodies.block");
+    let (loc, _) = invalid(&rigid(json!({"type": "rigid", "position": [1.0, 0.0],
+                                         "shape": {"ball": -0.1}, "density": 1.0})));
+    assert_eq!(loc, "bodies.block.shape");
+    // A shape whose centre of mass is not the body origin.
+    let (loc, m) = invalid(&rigid(
+        json!({"type": "rigid", "position": [1.0, 0.0], "density": 1.0,
+                                         "shape": {"convex": [[0.0, 0.0], [0.2, 0.0], [0.2, 0.2], [0.0, 0.2]]}}),
+    ));
+    assert_eq!(loc, "bodies.block.shape");
+    assert_contains(&m, "centre of mass");
+}
