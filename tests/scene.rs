@@ -883,5 +883,9 @@ fn bad_points_sensors_and_shapes_are_input_errors() {
                                          "shape": {"convex": [[0.0, 0.0], [0.2, 0.0], [0.2, 0.2], [0.0, 0.2]]}}),
     ));
     assert_eq!(loc, "bodies.block.shape");
-    assert_contains(&m, "centre of mass");
+    if cfg!(feature = "rapier") {
+        assert_contains(&m, "centre of mass");
+    } else {
+        assert_contains(&m, "rapier");
+    }
 }
