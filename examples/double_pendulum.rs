@@ -9,14 +9,15 @@
 //!
 //! The integrator is HHT with alpha = -0.01, the least damping that runs:
 //! the undamped trapezoidal rule (alpha = 0) ends in a strain or Newton
-//! error between t = 3.3 s and 5.1 s for h = 2e-3 ... 5e-4 s (measured). The
-//! trapezoidal rule is only weakly stable on index-3 constraints, and the
-//! paper's linear stiffness model is not derived from a potential (its axial
-//! force is not conservative in large rotation), so nothing bounds the energy
-//! its stiff axial modes gain. alpha = -0.01 damps those modes (f ~ kHz,
-//! omega h >> 1) and leaves the pendulum motion (omega h ~ 0.005)
-//! practically undamped: the measured energy error is O(h^2) (1.3e-2 J at
-//! h = 1e-3 s, 3.8e-3 J at 5e-4 s), not a decay.
+//! error between t = 3.3 s and 5.1 s for h = 2e-3 ... 5e-4 s (measured). It
+//! is not the beam: the same mechanism with two rigid links ends at 4.1 s
+//! too, its reactions alternating in sign from step to step and growing
+//! from 20 N to 3e5 N between 2.6 s and 4 s. The trapezoidal rule does not
+//! damp the multipliers' (-1)^n mode of the index-3 equations, and on
+//! nonlinear constraints that mode grows. alpha = -0.01 damps it and the
+//! beam's stiff axial modes (f ~ kHz, omega h >> 1) and leaves the pendulum
+//! motion (omega h ~ 0.005) practically undamped: the measured energy error
+//! is O(h^2) (1.3e-2 J at h = 1e-3 s, 3.8e-3 J at 5e-4 s), not a decay.
 //!
 //! The non-dimensional path at h* = h / T gives the same history (asserted
 //! to 1e-9 m).
