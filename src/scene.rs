@@ -237,7 +237,8 @@ pub struct PointJoint {
 /// ground point) or through the point `to` of a rigid body, along `axis`
 /// (global for the ground, in the `to` body's frame otherwise). With
 /// `lock_rotation` (default) a rigid `body` keeps its angle relative to the
-/// line's body, and a beam node keeps its slope along the line.
+/// line's body, and a beam node keeps its slope's initial direction
+/// relative to it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PrismaticJoint {
@@ -284,7 +285,7 @@ pub enum Coordinate {
 /// A driver: `coordinate` of `body` (a rigid body, or a beam `node` for x
 /// and y), minus the same coordinate of `relative_to` when given, follows
 /// either its initial value plus `speed` t (m/s or rad/s) or the
-/// `polynomial` `c0 + c1 t + c2 t^2 + ...` (t in s). Its multiplier is the
+/// `polynomial` `c0 + c1 t + c2 t^2 + ...` (t in s). Its reaction is the
 /// driving force (N) or torque (N m).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -12,13 +12,14 @@
 //!
 //! ```text
 //! r_q   = M a + K_T q + sum_e Q_L,e(q) - load F_ext + Phi_q^T lambda
-//! r_Phi = Phi(q)
-//! J     = [ c_mass M + c_stiff (K_T + sum_e dQ_L,e/dq),  Phi_q^T ;  Phi_q, 0 ]
+//! r_Phi = Phi(q, t)
+//! J     = [ c_mass M + c_stiff (K_T + sum_e dQ_L,e/dq + (Phi_q^T lambda)_q),  Phi_q^T ;  Phi_q, 0 ]
 //! ```
 //!
-//! `M`, `K_T`, `Phi_q` and `F_ext` are constant: the iteration matrix
-//! starts from their pre-assembled values and adds only the axial tangent
-//! per element; the residual evaluates `M a + K_T e + Q_L` element by
+//! `M`, `K_T`, `F_ext` and the linear rows of `Phi_q` are constant: the
+//! iteration matrix starts from their pre-assembled values and adds the
+//! axial tangent per element and the nonlinear joints' Jacobians and
+//! curvature `(Phi_q^T lambda)_q` on pattern slots found once; the residual evaluates `M a + K_T e + Q_L` element by
 //! element on the 4x4 Kronecker factors (cheaper than a global sparse
 //! product, and exact to the round-off of the deformation).
 //! In scaled form (see [`crate::scaling`]) the system works on

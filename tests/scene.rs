@@ -773,7 +773,7 @@ fn bad_prismatic_joints_are_input_errors() {
     assert_contains(&m, "exactly one of");
     // Starting 0.5 m off the line (half the model size): rejected, not projected.
     let (loc, m) = invalid(&slider(json!({"ground": [0.0, 0.5]})));
-    assert_eq!(loc, "joints[1].axis");
+    assert_eq!(loc, "joints[1].ground");
     assert_contains(&m, "violated by 5.000e-1 m");
     // A beam point at s has no orientation to lock.
     let at_s = with_block(|v| {
@@ -888,4 +888,39 @@ fn bad_points_sensors_and_shapes_are_input_errors() {
     } else {
         assert_contains(&m, "rapier");
     }
+}
+
+#[test]
+fn orientation_offsets_and_overflowing_motions_are_checked_before_the_run() {
+    // An angle driver starting 0.3 rad from the block's angle: rejected
+    // like a misplaced point (projection would strain the model).
+    let (loc, m) = invalid(&with_block(|v| {
+        push_joint(
+            v,
+            json!({"type": "driver", "body": "block", "coordinate": "angle", "polynomial": [0.3, 1.0]}),
+        );
+    }));
+    assert_eq!(loc, "joints[1].polynomial");
+    assert_contains(&m, "violated by 3.000e-1 (rad or slope)");
+    // A motion that overflows f64 within end_time.
+    let (loc, m) = invalid(&with_block(|v| {
+        push_joint(
+            v,
+            json!({"type": "driver", "body": "block", "coordinate": "x", "polynomial": [1.0, 1e308, 1e308]}),
+        );
+    }));
+    assert_eq!(loc, "joints[1].polynomial");
+    assert_contains(&m, "overflows");
+    // A beam node sliding on a line across its slope keeps that slope:
+    // consistent as built, so it runs without a projection warning.
+    let across = scene_with(|v| {
+        push_joint(
+            v,
+            json!({"type": "prismatic", "body": "beam", "node": -1, "ground": [1.0, 0.0], "axis": [0.0, 1.0]}),
+        );
+        v["solver"]["end_time"] = json!(0.05);
+    });
+    let run = flexmb::simulation::run(&Scene::from_json(&across).unwrap()).unwrap();
+    assert!(run.warnings.is_empty(), "{:?}", run.warnings);
+    assert!(run.max_strain < 1e-3, "strain {}", run.max_strain);
 }

@@ -268,6 +268,11 @@ impl Newton {
         dae.residual(t, q, a, lambda, 1.0, &mut self.rhs);
         self.rhs[..nq].iter_mut().for_each(|x| *x = -*x);
         dae.acceleration_rhs(t, q, v, &mut self.rhs[nq..]);
+        if !self.rhs.iter().all(|x| x.is_finite()) {
+            return Err(Failure::NonFinite(
+                "initial forces or acceleration-level constraint terms",
+            ));
+        }
         self.solve_factored(nq, s)?;
         a.copy_from_slice(&self.rhs[..nq]);
         lambda.copy_from_slice(&self.rhs[nq..]);
@@ -507,6 +512,13 @@ pub fn consistent_initial_state(
         }
     }
     dae.constraint_rate(t, q, v, &mut phi[nq..]);
+    if !phi[nq..].iter().all(|x| x.is_finite()) {
+        return Err(Error::NonFinite {
+            at: at0,
+            what: "the initial velocity-level constraint residual (a velocity or driver rate)"
+                .to_string(),
+        });
+    }
     p.velocity = largest(&phi[nq..]);
     if p.velocity.0 > 0.0 {
         let norm = newton.projection_norm(dae, t, q);

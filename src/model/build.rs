@@ -357,6 +357,8 @@ fn over(location: &str, message: String) -> Error {
 struct Builder<'a> {
     res: &'a Resolver<'a>,
     q0: &'a [f64],
+    /// The run's end time (s): drivers must stay finite up to it.
+    end_time: f64,
     rows: Vec<ConstraintRow>,
     nonlinear: Vec<Nonlinear>,
     positions: Connectivity,
@@ -619,13 +621,23 @@ impl Builder<'_> {
         match a {
             Attachment::Rigid(..) => self.orientation(loc, a, line, j),
             Attachment::Node(bi, i) => {
-                // The node's slope stays along the line (a sleeve).
+                // The node's slope keeps its initial direction relative to
+                // the line's body (a sleeve).
                 self.tie_orientation(loc, a, line)?;
+                let slope = self.slope_direction((bi, i));
+                let d = match line {
+                    Some(Attachment::Rigid(k, _)) => {
+                        let angle = res.rigids[k].offset + 2;
+                        let local = to_local(self.q0[angle], slope);
+                        Point::Axis { angle, local }
+                    }
+                    _ => Point::Ground(slope),
+                };
                 self.nonlinear.push(Nonlinear {
                     equation: Equation::Cross {
                         a: Point::Node(res.dof((bi, i)) + 2),
                         b: Point::Ground([0.0, 0.0]),
-                        d: direction,
+                        d,
                         kind: RowKind::Dimensionless,
                     },
                     joint: j,
@@ -694,6 +706,24 @@ impl Builder<'_> {
                 ));
             }
         };
+        // |f^(m)(t)| <= sum_k k^m |c_k| T^k on [0, T]: all finite, or the
+        // motion overflows before the run ends.
+        let bound: f64 = coefficients
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                (k * k).max(1) as f64 * c.abs() * self.end_time.abs().max(1.0).powi(k as i32)
+            })
+            .sum();
+        if !bound.is_finite() {
+            return Err(Error::invalid(
+                format!("{loc}.polynomial"),
+                format!(
+                    "the motion overflows within end_time = {} s: give coefficients whose polynomial stays finite",
+                    self.end_time
+                ),
+            ));
+        }
         let (kind, label) = match def.coordinate {
             Coordinate::X => (RowKind::Length, "fx"),
             Coordinate::Y => (RowKind::Length, "fy"),
@@ -722,6 +752,7 @@ fn joints(
     let mut b = Builder {
         res,
         q0,
+        end_time: scene.solver.end_time,
         rows: Vec::new(),
         nonlinear: Vec::new(),
         positions: Connectivity::new(),
@@ -752,21 +783,25 @@ fn check_assembly(
 ) -> Result<()> {
     let q = |i: usize| q0[i];
     for (j, def) in scene.joints.iter().enumerate() {
-        let mine = |joint: usize| joint == j;
-        let linear: Vec<ConstraintRow> = rows.iter().filter(|r| mine(r.joint)).cloned().collect();
-        let other: Vec<Nonlinear> = nonlinear
-            .iter()
-            .filter(|n| mine(n.joint))
-            .cloned()
-            .collect();
-        let violation = joint::position_violation(&linear, &other, q, 0.0);
-        if violation > PROJECTION_LIMIT * scale {
+        let linear: Vec<ConstraintRow> = rows.iter().filter(|r| r.joint == j).cloned().collect();
+        let other: Vec<Nonlinear> = nonlinear.iter().filter(|n| n.joint == j).cloned().collect();
+        for (kind, limit, unit) in [
+            (RowKind::Length, PROJECTION_LIMIT * scale, " m"),
+            (RowKind::Dimensionless, PROJECTION_LIMIT, " (rad or slope)"),
+        ] {
+            let violation = joint::violation(&linear, &other, q, 0.0, kind);
+            if violation <= limit {
+                continue;
+            }
             let (field, fix) = match def {
                 JointDef::Revolute(PointJoint { to: Some(_), .. })
                 | JointDef::Weld(PointJoint { to: Some(_), .. }) => {
                     ("to", "the two points must coincide at the initial state")
                 }
-                JointDef::Prismatic(_) => ("axis", "the point must start on the line"),
+                JointDef::Prismatic(p) if p.ground.is_some() => {
+                    ("ground", "the point must start on the line")
+                }
+                JointDef::Prismatic(_) => ("to", "the point must start on the line"),
                 JointDef::Driver(_) => (
                     "polynomial",
                     "start the motion at the coordinate's initial value",
@@ -776,7 +811,7 @@ fn check_assembly(
             return Err(Error::invalid(
                 format!("joints[{j}].{field}"),
                 format!(
-                    "the joint is violated by {violation:.3e} m at the initial state, more than {PROJECTION_LIMIT} of the model size {scale} m: {fix}"
+                    "the joint is violated by {violation:.3e}{unit} at the initial state (limit {limit:.3e}{unit}, {PROJECTION_LIMIT} of the model size {scale} m for positions): {fix}"
                 ),
             ));
         }
@@ -822,6 +857,15 @@ fn check_rank(
                 .collect();
             entries.push((row, n.joint));
         }
+    }
+    if let Some((_, joint)) = entries
+        .iter()
+        .find(|(e, _)| e.iter().any(|(_, v)| !v.is_finite()))
+    {
+        return Err(Error::invalid(
+            format!("joints[{joint}]"),
+            "the joint's Jacobian is not finite at the initial state: are the bodies' positions within range?",
+        ));
     }
     // In joint order, so that the first dependent row found belongs to the
     // later of the joints involved (the stable sort keeps each joint's

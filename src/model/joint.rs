@@ -403,25 +403,35 @@ impl Nonlinear {
     }
 }
 
-/// Largest position-constraint violation (m) of `rows` and `nonlinear` at
-/// the absolute coordinates `q(i)` and physical time `t`: the drift a run
-/// reports. Dimensionless rows are left out.
+/// Largest violation of the equations of dimension `kind` in `rows` and
+/// `nonlinear` at the absolute coordinates `q(i)` and physical time `t` (a
+/// coincidence counts by its distance). NaN when any is NaN.
+pub fn violation(
+    rows: &[ConstraintRow],
+    nonlinear: &[Nonlinear],
+    q: impl Fn(usize) -> f64 + Copy,
+    t: f64,
+    kind: RowKind,
+) -> f64 {
+    let linear = rows
+        .iter()
+        .filter(|r| r.kind == kind)
+        .map(|r| r.residual(q, t).abs());
+    let other = nonlinear.iter().filter(|j| j.kind() == kind).map(|j| {
+        let phi = j.residual(q);
+        phi[..j.rows()].iter().map(|x| x * x).sum::<f64>().sqrt()
+    });
+    linear
+        .chain(other)
+        .fold(0.0, |m: f64, x| if x.is_nan() || x > m { x } else { m })
+}
+
+/// Largest position-constraint violation (m): the drift a run reports.
 pub fn position_violation(
     rows: &[ConstraintRow],
     nonlinear: &[Nonlinear],
     q: impl Fn(usize) -> f64 + Copy,
     t: f64,
 ) -> f64 {
-    let linear = rows
-        .iter()
-        .filter(|r| r.kind == RowKind::Length)
-        .map(|r| r.residual(q, t).abs());
-    let other = nonlinear
-        .iter()
-        .filter(|j| j.kind() == RowKind::Length)
-        .map(|j| {
-            let phi = j.residual(q);
-            phi[..j.rows()].iter().map(|x| x * x).sum::<f64>().sqrt()
-        });
-    linear.chain(other).fold(0.0, f64::max)
+    violation(rows, nonlinear, q, t, RowKind::Length)
 }
