@@ -311,10 +311,20 @@ impl System {
 
     /// Loads scaled accelerations and multipliers into the physical buffers.
     fn unscale_rates(&mut self, a: &[f64], lambda: &[f64]) {
+        self.unscale_accelerations(a);
+        self.unscale_multipliers(lambda);
+    }
+
+    /// Loads scaled accelerations into the physical buffer (`a = D a* / T^2`).
+    fn unscale_accelerations(&mut self, a: &[f64]) {
         let t2 = self.scaling.scales.time.powi(2);
         for ((p, x), d) in self.a.iter_mut().zip(a).zip(&self.scaling.d) {
             *p = x * d / t2;
         }
+    }
+
+    /// Loads scaled multipliers into the physical buffer.
+    fn unscale_multipliers(&mut self, lambda: &[f64]) {
         for (r, l) in lambda.iter().enumerate() {
             self.lambda[r] = l * self.scaling.lambda_factor(r);
         }
@@ -392,10 +402,7 @@ impl Dae for System {
     }
 
     fn inertia(&mut self, a: &[f64], out: &mut [f64]) {
-        let t2 = self.scaling.scales.time.powi(2);
-        for ((p, x), d) in self.a.iter_mut().zip(a).zip(&self.scaling.d) {
-            *p = x * d / t2;
-        }
+        self.unscale_accelerations(a);
         out.fill(0.0);
         for e in &self.elements {
             let el = &self.model.beams[e.beam].element;
@@ -429,9 +436,7 @@ impl Dae for System {
         // Linear rows: Phi_qq = 0; nonlinear joints add their Jacobian and
         // the curvature (Phi_q^T lambda)_q.
         self.unscale_coordinates(q);
-        for (r, l) in lambda.iter().enumerate() {
-            self.lambda[r] = l * self.scaling.lambda_factor(r);
-        }
+        self.unscale_multipliers(lambda);
         let c_mass = c_mass / self.scaling.scales.time.powi(2);
         for (k, v) in vals.iter_mut().enumerate() {
             *v = c_mass * self.mass_vals[k]

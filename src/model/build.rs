@@ -1017,12 +1017,7 @@ fn reaction(
             ),
         ));
     }
-    let linear = rows.iter().map(|r| (r.joint, r.label));
-    let other = nonlinear
-        .iter()
-        .flat_map(|n| n.labels().iter().map(move |&l| (n.joint, l)));
-    let mine: Vec<(usize, &'static str)> = linear
-        .chain(other)
+    let mine: Vec<(usize, &'static str)> = joint::row_labels(rows, nonlinear)
         .enumerate()
         .filter(|(_, (joint, _))| *joint == j)
         .map(|(r, (_, label))| (r, label))
@@ -1184,8 +1179,7 @@ impl Model {
         }
         let angles: Vec<usize> = rigids.iter().map(|r| r.offset + 2).collect();
         let res = Resolver::new(&beams, &rigids);
-        let scale =
-            super::longest(&beams).max(rigids.iter().map(RigidBody::radius).fold(0.0, f64::max));
+        let scale = super::characteristic_length(&beams, &rigids);
         let (rows, nonlinear) = joints(scene, &res, &q0)?;
         check_assembly(scene, &rows, &nonlinear, &q0, scale)?;
         check_rank(&rows, &nonlinear, &q0, &angles, scale)?;

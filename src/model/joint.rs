@@ -403,6 +403,18 @@ impl Nonlinear {
     }
 }
 
+/// Every constraint equation's joint and reaction name, in the global row
+/// order: the linear rows, then the nonlinear joints' equations.
+pub fn row_labels<'a>(
+    rows: &'a [ConstraintRow],
+    nonlinear: &'a [Nonlinear],
+) -> impl Iterator<Item = (usize, &'static str)> + 'a {
+    let other = nonlinear
+        .iter()
+        .flat_map(|j| j.labels().iter().map(move |&l| (j.joint, l)));
+    rows.iter().map(|r| (r.joint, r.label)).chain(other)
+}
+
 /// Largest violation of the equations of dimension `kind` in `rows` and
 /// `nonlinear` at the absolute coordinates `q(i)` and physical time `t` (a
 /// coincidence counts by its distance). NaN when any is NaN.

@@ -86,9 +86,15 @@ pub enum SensorKind {
     Reaction(Vec<(usize, &'static str)>),
 }
 
-/// Length of the longest beam (m).
-pub(crate) fn longest(beams: &[Beam]) -> f64 {
-    beams.iter().map(Beam::length).fold(0.0, f64::max)
+/// The length of the longest beam or the largest rigid radius of gyration
+/// (m): see [`Model::characteristic_length`].
+pub(crate) fn characteristic_length(beams: &[Beam], rigids: &[RigidBody]) -> f64 {
+    let rigid = rigids.iter().map(RigidBody::radius).fold(0.0, f64::max);
+    beams
+        .iter()
+        .map(Beam::length)
+        .fold(0.0, f64::max)
+        .max(rigid)
 }
 
 /// A recorded quantity.
@@ -165,12 +171,7 @@ impl Model {
     /// A length characteristic of the model (m): the longest beam. Newton's
     /// convergence test is relative to it, so it behaves alike at every scale.
     pub fn characteristic_length(&self) -> f64 {
-        let rigid = self
-            .rigids
-            .iter()
-            .map(RigidBody::radius)
-            .fold(0.0, f64::max);
-        longest(&self.beams).max(rigid)
+        characteristic_length(&self.beams, &self.rigids)
     }
 
     /// Number of constraint equations: linear rows, then the nonlinear ones.
