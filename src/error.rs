@@ -59,6 +59,13 @@ pub enum Error {
         /// What that usually means for this kind of run.
         reason: String,
     },
+    /// The initial state could not be projected onto the constraints.
+    Inconsistent {
+        /// Largest constraint residual left (in the solver's units).
+        violation: f64,
+        /// Projection iterations done.
+        iterations: usize,
+    },
     /// Statics found no equilibrium, even with load stepping.
     NoEquilibrium {
         /// Largest load factor (0..1) at which equilibrium was found.
@@ -116,6 +123,10 @@ impl Error {
             Error::Singular { .. } => {
                 "check that no joint repeats another and that every coordinate has mass or stiffness"
             }
+            Error::Inconsistent { .. } => {
+                "check the joints' points and the drivers' initial values: the scene's initial \
+                 state is too far from any state its joints allow"
+            }
             Error::NoEquilibrium { .. } => {
                 "check that every body is held by a joint: a mechanism such as a pendulum has no \
                  stable static equilibrium to find from its initial state; run it dynamically instead"
@@ -150,6 +161,13 @@ impl fmt::Display for Error {
             Error::Singular { at, reason } => {
                 write!(f, "singular iteration matrix at {at}: {reason}")
             }
+            Error::Inconsistent {
+                violation,
+                iterations,
+            } => write!(
+                f,
+                "the initial state could not be projected onto the constraints: residual {violation:.3e} left after {iterations} iterations"
+            ),
             Error::NoEquilibrium {
                 load_factor,
                 reason,

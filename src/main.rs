@@ -115,6 +115,7 @@ fn exit_code(e: &Error) -> u8 {
         Error::SceneParse { .. }
         | Error::InvalidScene { .. }
         | Error::OverConstrained { .. }
+        | Error::Inconsistent { .. }
         | Error::Io { .. } => 2,
         _ => 1,
     }

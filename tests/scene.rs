@@ -924,3 +924,19 @@ fn orientation_offsets_and_overflowing_motions_are_checked_before_the_run() {
     assert!(run.warnings.is_empty(), "{:?}", run.warnings);
     assert!(run.max_strain < 1e-3, "strain {}", run.max_strain);
 }
+
+#[test]
+fn a_slightly_misplaced_pin_is_projected_with_a_warning() {
+    // The block's pin point starts 1e-4 m off its ground point.
+    let text = with_block(|v| {
+        push_joint(
+            v,
+            json!({"type": "revolute", "body": "block", "point": [0.1, 0.0], "ground": [1.1001, 0.0]}),
+        );
+        v["solver"]["end_time"] = json!(0.01);
+    });
+    let run = flexmb::simulation::run(&Scene::from_json(&text).unwrap()).unwrap();
+    assert_eq!(run.warnings.len(), 1, "{:?}", run.warnings);
+    assert_contains(&run.warnings[0], "1.000e-4 m");
+    assert!(run.max_constraint_violation < 1e-9);
+}

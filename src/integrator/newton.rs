@@ -485,10 +485,9 @@ pub fn consistent_initial_state(
             break;
         }
         if it == newton.max_iterations {
-            return Err(Error::NewtonFailed {
-                at: at0.clone(),
+            return Err(Error::Inconsistent {
+                violation,
                 iterations: it,
-                increment: violation,
             });
         }
         let norm = newton.projection_norm(dae, t, q);
