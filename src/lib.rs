@@ -1,6 +1,8 @@
 //! # flexmb: flexible multibody dynamics with planar ANCF beams
 //!
-//! flexmb simulates planar mechanisms of large-deformation beams. Beams use
+//! flexmb simulates planar mechanisms of large-deformation beams and rigid
+//! bodies, joined by revolute, weld, prismatic and driver joints between
+//! any two points (see [`scene::JointDef`]). Beams use
 //! the absolute nodal coordinate formulation (ANCF, gradient-deficient
 //! cubic cable element) with the linear stiffness model of Berzeri &
 //! Shabana (2000), as in Kim et al. (2017), *Non-dimensional analysis of a
@@ -13,7 +15,8 @@
 //! M q'' + Q_int(q) + Phi_q^T lambda = F_ext,     Phi(q, t) = 0
 //! ```
 //!
-//! solved by Newmark's or HHT-alpha's implicit method with (modified)
+//! from an initial state made consistent with the constraints
+//! ([`integrator::consistent_initial_state`]), solved by Newmark's or HHT-alpha's implicit method with (modified)
 //! Newton iterations on the consistent tangent and a sparse LU (faer) whose
 //! symbolic analysis is done once. The unknowns are displacements from the
 //! straight reference configuration. An optional non-dimensional layer ([`scaling`]) rescales the whole

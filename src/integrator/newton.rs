@@ -127,7 +127,7 @@ impl From<LuFailure> for Failure {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonOptions {
     /// Tolerance on the weighted increment `max_i |w_i dq_i|` (and on the
-    /// multipliers' increment, see [`Newton::solve`]).
+    /// multipliers' increment, weighted as a position).
     pub tolerance: f64,
     /// Iteration budget per solve.
     pub max_iterations: usize,
@@ -444,8 +444,8 @@ fn largest(x: &[f64]) -> (f64, usize) {
 ///
 /// (Newton steps until the weighted increment is below the tolerance),
 /// then velocities by one solve of the same system with
-/// `-(Phi_q v + Phi_t)`. The norm `K_t + c M` with a tiny `c` (see
-/// [`Newton::projection_norm`]) makes the correction the least *elastic*
+/// `-(Phi_q v + Phi_t)`. The norm `K_t + c M` with a tiny `c` (`1e-9` of
+/// the ratio of the largest diagonals of `K_t` and `M`) makes the correction the least *elastic*
 /// one: a beam attached to moving bodies starts moving rigidly with them
 /// where it can, instead of being kicked into vibration, and rigid bodies
 /// take the correction of least kinetic energy. Returns the
