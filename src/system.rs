@@ -30,9 +30,9 @@
 use crate::error::Violation;
 use crate::integrator::Dae;
 use crate::linalg::Pattern;
-use crate::model::Model;
 use crate::model::beam::{Deformation, Mat8, Vec8};
 use crate::model::joint::Evaluation;
+use crate::model::{Model, RigidBody};
 use crate::scaling::{Scales, Scaling};
 
 /// One element's place in the global system.
@@ -88,6 +88,16 @@ pub struct System {
     lambda: Vec<f64>,
 }
 
+/// Adds the rigid bodies' `diag(m, m, J) a` (physical) to `out`.
+fn add_rigid_inertia(rigids: &[RigidBody], a: &[f64], out: &mut [f64]) {
+    for b in rigids {
+        let o = b.offset;
+        out[o] += b.mass * a[o];
+        out[o + 1] += b.mass * a[o + 1];
+        out[o + 2] += b.inertia * a[o + 2];
+    }
+}
+
 /// `q0 + u`, the absolute coordinate `i`.
 fn absolute<'a>(q0: &'a [f64], u: &'a [f64]) -> impl Fn(usize) -> f64 + Copy + 'a {
     move |i| q0[i] + u[i]
@@ -108,7 +118,7 @@ impl System {
             .nonlinear
             .iter()
             .map(|j| {
-                j.evaluate(|i| model.q0[i], &unit, &mut eval);
+                j.evaluate(|i| model.q0[i], Some(&unit), &mut eval);
                 let row = first;
                 first += j.rows();
                 let jac = eval
@@ -300,12 +310,24 @@ impl System {
         }
     }
 
-    /// Loads scaled velocities into the physical acceleration buffer
-    /// (`v = D v* / T`; used outside the residual only).
-    fn unscale_velocities(&mut self, v: &[f64]) {
+    /// Loads scaled coordinates and velocities into the physical buffers
+    /// (velocities, `v = D v* / T`, into the acceleration buffer: used
+    /// outside the residual only); returns the time scale `T`.
+    fn unscale_state(&mut self, q: &[f64], v: &[f64]) -> f64 {
+        self.unscale_coordinates(q);
         let t = self.scaling.scales.time;
         for ((p, x), d) in self.a.iter_mut().zip(v).zip(&self.scaling.d) {
             *p = x * d / t;
+        }
+        t
+    }
+
+    /// A physical constraint rate of time order `order` (1: `dPhi/dt`, 2:
+    /// `gamma`) in scaled units: `C T^order` times it.
+    fn scale_constraint_rates(&self, out: &mut [f64], order: i32) {
+        let f = self.scaling.scales.time.powi(order);
+        for (o, c) in out.iter_mut().zip(&self.scaling.c) {
+            *o *= c * f;
         }
     }
 
@@ -377,17 +399,12 @@ impl Dae for System {
             let linear = row.terms.iter().map(|&(d, c)| c * self.q[d]).sum::<f64>();
             r[nq + k] = self.phi0[k] + linear - row.motion_at(time)[0];
         }
-        for b in &self.model.rigids {
-            let o = b.offset;
-            r[o] += b.mass * self.a[o];
-            r[o + 1] += b.mass * self.a[o + 1];
-            r[o + 2] += b.inertia * self.a[o + 2];
-        }
+        add_rigid_inertia(&self.model.rigids, &self.a, r);
         // Nonlinear joints: Phi at q = q0 + u, and Phi_q^T lambda.
         let at = absolute(&self.model.q0, &self.q);
         for (joint, s) in self.model.nonlinear.iter().zip(&self.joint_slots) {
             let l = &self.lambda[s.row..s.row + joint.rows()];
-            joint.evaluate(at, l, &mut self.eval);
+            joint.evaluate(at, None, &mut self.eval);
             r[nq + s.row..nq + s.row + joint.rows()]
                 .copy_from_slice(&self.eval.phi[..joint.rows()]);
             for &(k, d, v) in &self.eval.jacobian {
@@ -411,12 +428,7 @@ impl Dae for System {
                 out[e.dof + i] += f[i];
             }
         }
-        for b in &self.model.rigids {
-            let o = b.offset;
-            out[o] += b.mass * self.a[o];
-            out[o + 1] += b.mass * self.a[o + 1];
-            out[o + 2] += b.inertia * self.a[o + 2];
-        }
+        add_rigid_inertia(&self.model.rigids, &self.a, out);
         if !self.row_scale.is_empty() {
             for (o, f) in out.iter_mut().zip(&self.row_scale) {
                 *o *= f;
@@ -456,15 +468,13 @@ impl Dae for System {
         let at = absolute(&self.model.q0, &self.q);
         for (joint, s) in self.model.nonlinear.iter().zip(&self.joint_slots) {
             let l = &self.lambda[s.row..s.row + joint.rows()];
-            joint.evaluate(at, l, &mut self.eval);
+            joint.evaluate(at, (c_stiff != 0.0).then_some(l), &mut self.eval);
             for (&(_, _, v), sl) in self.eval.jacobian.iter().zip(&s.jacobian) {
                 vals[sl[0]] += v;
                 vals[sl[1]] += v;
             }
-            if c_stiff != 0.0 {
-                for (&(_, _, v), &sl) in self.eval.curvature.iter().zip(&s.curvature) {
-                    vals[sl] += c_stiff * v;
-                }
+            for (&(_, _, v), &sl) in self.eval.curvature.iter().zip(&s.curvature) {
+                vals[sl] += c_stiff * v;
             }
         }
         for (v, s) in vals.iter_mut().zip(&self.slot_scale) {
@@ -475,9 +485,7 @@ impl Dae for System {
     fn constraint_rate(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) {
         // Physical: Phi_q v - f'(t); scaled: C T (Phi_q v + Phi_t) with
         // v = D v* / T.
-        self.unscale_coordinates(q);
-        let time = self.scaling.scales.time;
-        self.unscale_velocities(v);
+        let time = self.unscale_state(q, v);
         let v = &self.a;
         for (k, row) in self.model.rows.iter().enumerate() {
             let rate = row.terms.iter().map(|&(d, c)| c * v[d]).sum::<f64>();
@@ -485,23 +493,19 @@ impl Dae for System {
         }
         let at = absolute(&self.model.q0, &self.q);
         for (joint, s) in self.model.nonlinear.iter().zip(&self.joint_slots) {
-            joint.evaluate(at, &[0.0; 2], &mut self.eval);
+            joint.evaluate(at, None, &mut self.eval);
             out[s.row..s.row + joint.rows()].fill(0.0);
             for &(k, d, x) in &self.eval.jacobian {
                 out[s.row + k] += x * v[d];
             }
         }
-        for (o, c) in out.iter_mut().zip(&self.scaling.c) {
-            *o *= c * time;
-        }
+        self.scale_constraint_rates(out, 1);
     }
 
     fn acceleration_rhs(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) {
         // Physical: f''(t) for a linear row, -v^T Phi_r,qq v for a nonlinear
         // one (its curvature with lambda = e_r); scaled: C T^2 gamma.
-        self.unscale_coordinates(q);
-        let time = self.scaling.scales.time;
-        self.unscale_velocities(v);
+        let time = self.unscale_state(q, v);
         let v = &self.a;
         for (k, row) in self.model.rows.iter().enumerate() {
             out[k] = row.motion_at(t * time)[2];
@@ -511,7 +515,7 @@ impl Dae for System {
             for k in 0..joint.rows() {
                 let mut e = [0.0; 2];
                 e[k] = 1.0;
-                joint.evaluate(at, &e, &mut self.eval);
+                joint.evaluate(at, Some(&e), &mut self.eval);
                 out[s.row + k] = -self
                     .eval
                     .curvature
@@ -520,9 +524,7 @@ impl Dae for System {
                     .sum::<f64>();
             }
         }
-        for (o, c) in out.iter_mut().zip(&self.scaling.c) {
-            *o *= c * time * time;
-        }
+        self.scale_constraint_rates(out, 2);
     }
 
     fn check_state(&mut self, q: &[f64]) -> Result<(), Violation> {

@@ -847,7 +847,7 @@ fn check_rank(
         .collect();
     let mut eval = joint::Evaluation::new();
     for n in nonlinear {
-        n.evaluate(|i| q0[i], &[0.0; 2], &mut eval);
+        n.evaluate(|i| q0[i], None, &mut eval);
         for k in 0..n.rows() {
             let row = eval
                 .jacobian

@@ -343,10 +343,17 @@ impl Nonlinear {
         }
     }
 
-    /// `Phi`, `Phi_q` and the curvature `d^2 (lambda . Phi) / dq^2` at `q`
-    /// into `out` (`lambda` holds this joint's multipliers). The entries'
-    /// coordinates and order depend only on the joint, never on `q`.
-    pub fn evaluate(&self, q: impl Fn(usize) -> f64 + Copy, lambda: &[f64], out: &mut Evaluation) {
+    /// `Phi`, `Phi_q` and, given this joint's multipliers `lambda`, the
+    /// curvature `d^2 (lambda . Phi) / dq^2` at `q` into `out` (without
+    /// `lambda` the curvature is left empty: the residual and the rates
+    /// need none). The entries' coordinates and order depend only on the
+    /// joint, never on `q`.
+    pub fn evaluate(
+        &self,
+        q: impl Fn(usize) -> f64 + Copy,
+        lambda: Option<&[f64]>,
+        out: &mut Evaluation,
+    ) {
         out.phi = self.residual(q);
         out.jacobian.clear();
         out.curvature.clear();
@@ -358,8 +365,8 @@ impl Nonlinear {
                         out.jacobian.push((0, d, sign * dr[0]));
                         out.jacobian.push((1, d, sign * dr[1]));
                     }
-                    if let Some((d, c)) = p.curvature(q) {
-                        let v = sign * (c[0] * lambda[0] + c[1] * lambda[1]);
+                    if let (Some(l), Some((d, c))) = (lambda, p.curvature(q)) {
+                        let v = sign * (c[0] * l[0] + c[1] * l[1]);
                         out.curvature.push((d, d, v));
                     }
                 }
@@ -370,7 +377,6 @@ impl Nonlinear {
                 a.jacobian(q, &mut out.point_a);
                 b.jacobian(q, &mut out.point_b);
                 d.jacobian(q, &mut out.point_d);
-                let l = lambda[0];
                 // u = r_a - r_b: its entries with their signs.
                 let u_entries = out
                     .point_a
@@ -380,6 +386,9 @@ impl Nonlinear {
                 for ((du_dof, du), sign) in u_entries {
                     let du = [sign * du[0], sign * du[1]];
                     out.jacobian.push((0, du_dof, cross(w, du)));
+                    let Some(l) = lambda.map(|l| l[0]) else {
+                        continue;
+                    };
                     // Mixed second derivatives dw x du, symmetric.
                     for &(dw_dof, dw) in &out.point_d {
                         let v = l * cross(dw, du);
@@ -390,6 +399,9 @@ impl Nonlinear {
                 for &(dw_dof, dw) in &out.point_d {
                     out.jacobian.push((0, dw_dof, cross(dw, u)));
                 }
+                let Some(l) = lambda.map(|l| l[0]) else {
+                    return;
+                };
                 for (p, sign) in [(a, 1.0), (b, -1.0)] {
                     if let Some((dof, c)) = p.curvature(q) {
                         out.curvature.push((dof, dof, l * sign * cross(w, c)));
