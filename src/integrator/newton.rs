@@ -34,7 +34,7 @@ pub enum JacobianPolicy {
     /// Full Newton: assemble and factorise at every iteration.
     Full,
     /// Modified Newton: keep the factorisation across iterations and steps
-    /// while the observed contraction rate stays below `THETA_REFRESH` (0.1);
+    /// while the observed contraction rate stays below `THETA_REFRESH` (0.3);
     /// refresh when it degrades; when a solve fails, redo it from the
     /// predictor with full Newton.
     #[default]
@@ -42,7 +42,17 @@ pub enum JacobianPolicy {
 }
 
 /// A contraction rate above which the next solve refreshes the matrix.
-pub const THETA_REFRESH: f64 = 0.1;
+///
+/// A refresh (assembly and LU) costs about eight iterations on the paper's
+/// beams (`cargo bench --bench linear_solver`: 12 us per LU against
+/// 0.8 us per solve plus a residual at n = 30), so a slower contraction
+/// is cheaper to iterate through than to refresh. Measured on the 16
+/// cases of `cargo bench --bench peer` (cantilever and pendulum, n = 30
+/// and 120, generalized-alpha and HHT, tolerance 1e-8 and 1e-10), 0.3
+/// was 5-20 % faster than 0.1 in all but one (equal), 0.5 faster still
+/// on the cantilever at 1e-10 but slower on the pendulum, whose
+/// contraction degrades faster.
+pub const THETA_REFRESH: f64 = 0.3;
 /// A contraction rate at which a modified-Newton solve is abandoned.
 const THETA_DIVERGE: f64 = 0.9;
 
