@@ -4,16 +4,18 @@
 //! ordered along the chain.
 //!
 //! With `P A P^T` of lower bandwidth `kl` and upper bandwidth `ku`, the
-//! factorisation `P_r D P A P^T D = L U` (`D` a symmetric equilibration,
-//! row interchanges within the band as in LAPACK's `dgbtrf`) keeps `L`
-//! within `kl` sub-diagonals and `U` within `kl + ku` super-diagonals; on
-//! a beam, where no row is interchanged, within `ku`. The factors are
-//! stored per column, trimmed to their nonzeros and padded to eight, and a
-//! solve keeps the eight entries of the right-hand side the next columns
-//! update in registers: triangular solves are bound by each column's
-//! update of the next, not by their multiply-adds. Measured against
-//! faer's sparse LU on a 488-unknown band of 7: solve 3.6 us against
-//! 6.0 us, numeric factorisation 41 us against 158 us.
+//! factorisation `P_r P A P^T = L U` (row interchanges `P_r` within the
+//! band as in LAPACK's `dgbtrf`, chosen on the symmetrically equilibrated
+//! matrix) keeps `L` within `kl` sub-diagonals and `U` within `kl + ku`
+//! super-diagonals; on a beam, where no row is interchanged, within `ku`.
+//! The factors are stored per column, trimmed to their nonzeros and padded
+//! to eight, and a solve keeps the eight entries of the right-hand side
+//! the next columns update in registers instead of storing and reloading
+//! them. Measured against faer's sparse LU on the 488-unknown band of 7 of
+//! the cantilever with n = 120 (`cargo bench --bench linear_solver`):
+//! solve 3.0 us against 6.1 us, numeric factorisation 46 us against
+//! 112 us. (A solve compiled with fused multiply-adds, halving the latency
+//! of each column's update of the next, was measured no faster.)
 
 use super::{LuFailure, Pattern};
 
@@ -199,7 +201,8 @@ pub struct BandLu {
     pivot: Vec<usize>,
     /// `1 / U_jj`.
     inverse_diagonal: Vec<f64>,
-    /// The symmetric equilibration `D` (band order): `D A D` is factored.
+    /// The row scales of the pivot choice (see [`BandLu::factor`]): `D`
+    /// in band order, then interchanged with the rows.
     scale: Vec<f64>,
     /// The factors packed for the solves, column by column, each column
     /// trimmed to its nonzeros and padded with zeros to a multiple of
@@ -297,14 +300,17 @@ impl BandLu {
     /// Factorises the matrix with values `vals` (pattern order); `Singular`
     /// at a zero pivot.
     ///
-    /// The matrix is first equilibrated, `D A D` with `D_ii = |A_ii|^-1/2`
-    /// (for a zero diagonal, a multiplier's row, the inverse of its largest
-    /// scaled entry), so that an elastic block has a unit diagonal and
-    /// off-diagonal entries below one whatever the units of its
-    /// coordinates. Rows are then interchanged only when the diagonal pivot
-    /// is below 0.1 of its column's largest entry (threshold
-    /// partial pivoting): a beam's positive definite blocks keep their
-    /// band, multipliers' zero diagonals are pivoted away.
+    /// Pivots are chosen on the symmetrically equilibrated matrix `D A D`,
+    /// `D_ii = |A_ii|^-1/2` (for a zero diagonal, a multiplier's row, the
+    /// inverse of its largest scaled entry), on which an elastic block has
+    /// a unit diagonal and off-diagonal entries below one whatever the
+    /// units of its coordinates: the diagonal pivot of column `j` is kept
+    /// unless it is below 0.1 of the column's largest entry (threshold
+    /// partial pivoting), so a beam's positive definite blocks keep their
+    /// band and multipliers' zero diagonals are pivoted away. `D` enters
+    /// only these comparisons, as the row scales `D_i |a_ij|` (the column's
+    /// `D_j` is common to its entries): the factors are those of `A`
+    /// itself, and a solve needs no scaling.
     pub fn factor(&mut self, vals: &[f64]) -> Result<(), LuFailure> {
         let n = self.pivot.len();
         let (kl, ku, ld) = (self.band.kl, self.band.ku, self.ld);
@@ -316,7 +322,8 @@ impl BandLu {
         let ab = &mut self.ab;
         let at = |i: usize, j: usize| j * ld + kv + i - j;
         let row = |i: usize| i.saturating_sub(kl)..(i + ku + 1).min(n);
-        for (i, d) in self.scale.iter_mut().enumerate() {
+        let d = &mut self.scale;
+        for (i, d) in d.iter_mut().enumerate() {
             // A diagonal far below its row (1e-8 of its largest entry) is
             // scaled as if it were that: `1 / sqrt` of a subnormal would
             // overflow the scaled entries.
@@ -333,48 +340,48 @@ impl BandLu {
         // (A multiplier column meets other multipliers' rows with scale 0:
         // constraints do not couple multipliers directly.)
         for i in 0..n {
-            if self.scale[i] == 0.0 {
+            if d[i] == 0.0 {
                 let largest = row(i)
-                    .map(|c| ab[at(i, c)].abs() * self.scale[c])
+                    .map(|c| ab[at(i, c)].abs() * d[c])
                     .fold(0.0, f64::max);
-                self.scale[i] = if largest > 0.0 && largest.is_finite() {
+                d[i] = if largest > 0.0 && largest.is_finite() {
                     1.0 / largest
                 } else {
                     1.0
                 };
             }
         }
-        for j in 0..n {
-            for i in j.saturating_sub(ku)..(j + kl + 1).min(n) {
-                // Entry first: the two factors' product may overflow.
-                ab[at(i, j)] = ab[at(i, j)] * self.scale[i] * self.scale[j];
-            }
-        }
+        self.lower.clear();
+        self.upper.clear();
         // Last column reached by the interchanges so far.
         let mut reach = 0;
         for j in 0..n {
             let rows = kl.min(n - 1 - j);
             let diag = j * ld + kv;
             let mut p = 0;
-            let mut best = ab[diag].abs();
+            let mut best = d[j] * ab[diag].abs();
+            let kept = best;
             for i in 1..=rows {
-                if ab[diag + i].abs() > best {
-                    (p, best) = (i, ab[diag + i].abs());
+                let x = d[j + i] * ab[diag + i].abs();
+                if x > best {
+                    (p, best) = (i, x);
                 }
             }
             if best == 0.0 || !best.is_finite() {
                 return Err(LuFailure::Singular);
             }
-            if ab[diag].abs() >= PIVOT_THRESHOLD * best {
+            if kept >= PIVOT_THRESHOLD * best {
                 p = 0;
             }
             self.pivot[j] = j + p;
             reach = reach.max((j + self.band.ku + p).min(n - 1));
             if p != 0 {
-                // Rows j and j + p, columns j ..= reach.
+                // Rows j and j + p, columns j ..= reach; the row scale
+                // moves with its row.
                 for c in j..=reach {
                     ab.swap(c * ld + kv + j - c, c * ld + kv + j + p - c);
                 }
+                d.swap(j, j + p);
             }
             let inv = 1.0 / ab[diag];
             self.inverse_diagonal[j] = inv;
@@ -393,16 +400,14 @@ impl BandLu {
                     }
                 }
             }
-        }
-        self.lower.clear();
-        self.upper.clear();
-        for (j, column) in self.columns.iter_mut().enumerate() {
-            let band = &ab[j * ld..j * ld + kv + 1 + kl.min(n - 1 - j)];
+            // Column j is final (later interchanges start at column j + 1):
+            // pack it while it is in cache.
+            let band = &ab[j * ld..j * ld + kv + 1 + rows];
             let (u, l) = (&band[kv - kv.min(j)..kv], &band[kv + 1..]);
             let above = u.len() - u.iter().position(|&x| x != 0.0).unwrap_or(u.len());
             let below = l.iter().rposition(|&x| x != 0.0).map_or(0, |r| r + 1);
             let (up, lp) = (above.div_ceil(LANES) * LANES, below.div_ceil(LANES) * LANES);
-            *column = [(self.lower.len(), lp), (self.upper.len(), up)];
+            self.columns[j] = [(self.lower.len(), lp), (self.upper.len(), up)];
             self.lower.extend_from_slice(&l[..below]);
             self.lower.extend(std::iter::repeat_n(0.0, lp - below));
             self.upper.extend(std::iter::repeat_n(0.0, up - above));
@@ -434,8 +439,8 @@ impl BandLu {
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
         let o = self.front;
         let b = &mut self.work;
-        for ((x, &old), d) in b[o..].iter_mut().zip(&self.band.order).zip(&self.scale) {
-            *x = rhs[old] * d;
+        for (x, &old) in b[o..].iter_mut().zip(&self.band.order) {
+            *x = rhs[old];
         }
         // L: interchanges and eliminations, column by column; runs of
         // columns without interchange and with one window of multipliers
@@ -508,8 +513,8 @@ impl BandLu {
                 }
             }
         }
-        for ((x, &old), d) in b[o..].iter().zip(&self.band.order).zip(&self.scale) {
-            rhs[old] = *x * d;
+        for (x, &old) in b[o..].iter().zip(&self.band.order) {
+            rhs[old] = *x;
         }
     }
 }
