@@ -192,6 +192,8 @@ pub struct BandLu {
     band: Band,
     /// Band storage position of every pattern slot.
     position: Vec<usize>,
+    /// Band-order row of every pattern slot.
+    slot_row: Vec<usize>,
     /// Column-major band: entry `(i, j)` of the reordered matrix at
     /// `j * ld + kl + ku + i - j`; after factoring, `U` in offsets
     /// `0 ..= kl + ku` and `L`'s multipliers below.
@@ -272,9 +274,11 @@ impl BandLu {
             new_of[old] = new;
         }
         let mut position = vec![0; pattern.nnz()];
+        let mut slot_row = vec![0; pattern.nnz()];
         for (i, j, k) in pattern.entries() {
             let (i, j) = (new_of[i], new_of[j]);
             position[k] = j * ld + kl + ku + i - j;
+            slot_row[k] = i;
         }
         let padded = |w: usize| w.div_ceil(LANES) * LANES;
         // The window of a solve reaches one entry beyond a padded column.
@@ -282,6 +286,7 @@ impl BandLu {
         Self {
             ab: vec![0.0; n * ld],
             position,
+            slot_row,
             ld,
             pivot: vec![0; n],
             inverse_diagonal: vec![0.0; n],
@@ -316,21 +321,25 @@ impl BandLu {
         let (kl, ku, ld) = (self.band.kl, self.band.ku, self.ld);
         let kv = kl + ku;
         self.ab.fill(0.0);
-        for (&p, &v) in self.position.iter().zip(vals) {
+        // Each row's largest entry, gathered with the entries (rows in
+        // band order, as the scales).
+        let d = &mut self.scale;
+        d.fill(0.0);
+        for ((&p, &r), &v) in self.position.iter().zip(&self.slot_row).zip(vals) {
             self.ab[p] += v;
+            if v.abs() > d[r] {
+                d[r] = v.abs();
+            }
         }
         let ab = &mut self.ab;
         let at = |i: usize, j: usize| j * ld + kv + i - j;
-        let row = |i: usize| i.saturating_sub(kl)..(i + ku + 1).min(n);
-        let d = &mut self.scale;
         for (i, d) in d.iter_mut().enumerate() {
             // A diagonal far below its row (1e-8 of its largest entry) is
             // scaled as if it were that: `1 / sqrt` of a subnormal would
             // overflow the scaled entries.
             let a = ab[at(i, i)].abs();
-            let largest = row(i).map(|c| ab[at(i, c)].abs()).fold(0.0, f64::max);
             *d = if a > 0.0 {
-                1.0 / a.max(1e-8 * largest).sqrt()
+                1.0 / a.max(1e-8 * *d).sqrt()
             } else {
                 0.0
             };
@@ -339,6 +348,7 @@ impl BandLu {
         // entries: the inverse of the largest, so that they are of one.
         // (A multiplier column meets other multipliers' rows with scale 0:
         // constraints do not couple multipliers directly.)
+        let row = |i: usize| i.saturating_sub(kl)..(i + ku + 1).min(n);
         for i in 0..n {
             if d[i] == 0.0 {
                 let largest = row(i)
@@ -358,21 +368,34 @@ impl BandLu {
         for j in 0..n {
             let rows = kl.min(n - 1 - j);
             let diag = j * ld + kv;
-            let mut p = 0;
-            let mut best = d[j] * ab[diag].abs();
-            let kept = best;
+            // The largest row-scaled entry of the column, in two
+            // independent lanes (a single running maximum is a chain of
+            // dependent comparisons); NaN on the diagonal stays NaN.
+            let scaled = |i: usize| d[j + i] * ab[diag + i].abs();
+            let kept = scaled(0);
+            let mut lanes = [kept, 0.0];
             for i in 1..=rows {
-                let x = d[j + i] * ab[diag + i].abs();
-                if x > best {
-                    (p, best) = (i, x);
+                let x = scaled(i);
+                let lane = &mut lanes[i & 1];
+                if x > *lane {
+                    *lane = x;
                 }
             }
+            let best = if lanes[1] > lanes[0] {
+                lanes[1]
+            } else {
+                lanes[0]
+            };
             if best == 0.0 || !best.is_finite() {
                 return Err(LuFailure::Singular);
             }
-            if kept >= PIVOT_THRESHOLD * best {
-                p = 0;
-            }
+            // The first largest entry when the diagonal is below threshold.
+            let p = if kept >= PIVOT_THRESHOLD * best {
+                0
+            } else {
+                // (Always found: best is not the diagonal here.)
+                (1..=rows).find(|&i| scaled(i) == best).unwrap_or(0)
+            };
             self.pivot[j] = j + p;
             reach = reach.max((j + self.band.ku + p).min(n - 1));
             if p != 0 {
