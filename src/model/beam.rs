@@ -110,6 +110,26 @@ fn kron_apply(m: &Mat4, e: &Vec8) -> Vec8 {
     out
 }
 
+/// `kron(m, I2) e` for an `e` whose only nonzero node blocks are the
+/// `(j, [x, y])` of `terms`: the residual's bending and axial vectors have
+/// zero blocks (`0 * m` is not folded away by the compiler), so this skips
+/// a half and a quarter of [`kron_apply`]'s multiply-adds. Same sums in the
+/// same order, without the zero terms.
+#[inline]
+fn kron_terms<const K: usize>(m: &Mat4, terms: [(usize, [f64; 2]); K]) -> Vec8 {
+    let mut out = Vec8::zeros();
+    for i in 0..4 {
+        let (mut x, mut y) = (0.0, 0.0);
+        for (j, [ex, ey]) in terms {
+            x += m[(i, j)] * ex;
+            y += m[(i, j)] * ey;
+        }
+        out[2 * i] = x;
+        out[2 * i + 1] = y;
+    }
+    out
+}
+
 /// What an element's elastic forces depend on, kept in differences so that
 /// their round-off scales with the element's deformation and size, not
 /// with its absolute position. (On fine meshes `EI / l^3 ~ 1e15 N/m`:
@@ -160,13 +180,6 @@ impl Deformation {
     fn bending_vector(&self) -> Vec8 {
         let [b0, b1] = self.bend;
         Vec8::from_column_slice(&[0.0, 0.0, b0[0], b0[1], 0.0, 0.0, b1[0], b1[1]])
-    }
-
-    /// `e` minus the translation to its first node: `H kron(k, I2) H`
-    /// annihilates translations, so it gives the same `K e`.
-    fn axial_vector(&self) -> Vec8 {
-        let ([s0, s1], c) = (self.slopes, self.chord);
-        Vec8::from_column_slice(&[0.0, 0.0, s0[0], s0[1], c[0], c[1], s1[0], s1[1]])
     }
 }
 
@@ -246,7 +259,13 @@ impl AncfElement {
             strain: (len - self.length) / self.length,
             chord: d.chord,
             chord_length: len,
-            ke: kron_apply(&self.axial4, &d.axial_vector()),
+            // `K e` of `e` minus the translation to its first node (`H
+            // kron(k, I2) H` annihilates translations): the blocks slope 0,
+            // chord, slope 1.
+            ke: {
+                let ([s0, s1], c) = (d.slopes, d.chord);
+                kron_terms(&self.axial4, [(1, s0), (2, c), (3, s1)])
+            },
         }
     }
 
@@ -268,7 +287,7 @@ impl AncfElement {
         let s = self.axial_state(d);
         (
             self.inertia(a)
-                + kron_apply(&self.bending4, &d.bending_vector())
+                + kron_terms(&self.bending4, [(1, d.bend[0]), (3, d.bend[1])])
                 + self.axial_force(&s),
             s.strain,
         )
