@@ -2,7 +2,9 @@
 //! (benches/exudyn/, see its README): the paper's cantilever and pendulum,
 //! n = 30 and 120, h = 1e-3 s, 2 s, each run's error against its own code's
 //! converged reference (flexmb: trapezoidal Newmark, n = 120, h = 1.25e-4 s,
-//! its own error estimated against n = 240, h = 6.25e-5 s).
+//! its own error estimated against n = 240, h = 6.25e-5 s), and against its
+//! own code's run of the same n at h = 1.25e-4 s: the error at the step
+//! without the mesh's, comparable between two element formulations.
 //!
 //! `cargo bench --bench peer`: flexmb alone, medians of 5 runs.
 //!
@@ -34,6 +36,8 @@ const ALPHA: f64 = (0.9 - 1.0) / (0.9 + 1.0);
 const CASES: [&str; 2] = ["cantilever", "pendulum"];
 const ELEMENTS: [usize; 2] = [30, 120];
 const TOLERANCES: [f64; 2] = [1e-10, 1e-8];
+/// The references' step (s), both codes'.
+const REFERENCE_STEP: f64 = 1.25e-4;
 
 /// A flexmb integrator setting of the comparison.
 #[derive(Clone, Copy)]
@@ -167,28 +171,40 @@ fn main() -> flexmb::Result<()> {
     assert!(rounds >= 1, "--rounds must be at least 1");
 
     let mut own: BTreeMap<&str, Tips> = BTreeMap::new();
+    // Each case and n at the reference step: the error at h = 1e-3 without
+    // the mesh's.
+    let mut same_mesh: BTreeMap<(&str, usize), Tips> = BTreeMap::new();
     for case in CASES {
-        let r = reference(case, 120, 1.25e-4)?;
-        let f = reference(case, 240, 6.25e-5)?;
+        let r = reference(case, 120, REFERENCE_STEP)?;
+        let f = reference(case, 240, REFERENCE_STEP / 2.0)?;
         let [e1, e2, em] = errors(r, f);
         eprintln!(
             "flexmb {case} reference: own estimated error {e1:.1e} m at 1 s, {e2:.1e} m at 2 s, {em:.1e} m in mean y"
         );
         own.insert(case, r);
+        for n in ELEMENTS {
+            let tips = if n == 120 {
+                r
+            } else {
+                reference(case, n, REFERENCE_STEP)?
+            };
+            same_mesh.insert((case, n), tips);
+        }
     }
     let Some(python) = python else {
         println!(
-            "| case | n | flexmb settings | tol | wall (s) | it/step | LU | err 1 s (m) | err 2 s (m) | err mean y (m) |"
+            "| case | n | flexmb settings | tol | wall (s) | it/step | LU | err 1 s (m) | err 2 s (m) | err mean y (m) | same-mesh err 1 s / 2 s (m) |"
         );
-        println!("|---|---|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|");
         for case in CASES {
             for n in ELEMENTS {
                 for setting in SETTINGS {
                     for tol in TOLERANCES {
                         let run = median_run(&setting.scene(case, n, tol), 5)?;
                         let [e1, e2, em] = errors(tips(&run), own[case]);
+                        let [s1, s2, _] = errors(tips(&run), same_mesh[&(case, n)]);
                         println!(
-                            "| {case} | {n} | {} | {tol:.0e} | {:.4} | {:.2} | {} | {e1:.1e} | {e2:.1e} | {em:.1e} |",
+                            "| {case} | {n} | {} | {tol:.0e} | {:.4} | {:.2} | {} | {e1:.1e} | {e2:.1e} | {em:.1e} | {s1:.1e} / {s2:.1e} |",
                             setting.label(),
                             run.wall_time_s,
                             run.stats.newton_iterations as f64 / run.stats.steps as f64,
@@ -206,6 +222,14 @@ fn main() -> flexmb::Result<()> {
     let exudyn_reference: BTreeMap<&str, Tips> = CASES
         .iter()
         .map(|&c| (c, json_tips(&theirs["reference"][c]["ref"])))
+        .collect();
+    let exudyn_same_mesh: BTreeMap<(&str, usize), Tips> = CASES
+        .iter()
+        .flat_map(|&c| ELEMENTS.map(|n| (c, n)))
+        .map(|(c, n)| {
+            let r = &theirs["reference"][c]["same_mesh"][n.to_string()];
+            ((c, n), json_tips(r))
+        })
         .collect();
     for case in CASES {
         let e = &theirs["reference"][case]["ref_error_estimate"];
@@ -271,6 +295,24 @@ fn main() -> flexmb::Result<()> {
             peer["iterations_per_step"].as_f64().unwrap_or(f64::NAN),
             peer["jacobians"].as_u64().unwrap_or(0),
             median(row.ratio.clone()),
+        );
+    }
+    println!();
+    println!(
+        "Error at the step without the mesh's: each code's run against its own run of the same n at h = {REFERENCE_STEP} s"
+    );
+    println!(
+        "| case | n | flexmb settings | Newton tol | flexmb err 1 s / 2 s (m) | Exudyn err 1 s / 2 s (m) |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for &(case, n, s, t) in rows.keys() {
+        let [f1, f2, _] = errors(tips(&flexmb_runs[&(case, n, s, t)]), same_mesh[&(case, n)]);
+        let theirs = &exudyn_same_mesh[&(case, n)];
+        let [x1, x2, _] = errors(json_tips(&exudyn_runs[&(case, n, t)]), *theirs);
+        println!(
+            "| {case} | {n} | {} | {:.0e} | {f1:.1e} / {f2:.1e} | {x1:.1e} / {x2:.1e} |",
+            SETTINGS[s].label(),
+            TOLERANCES[t],
         );
     }
     Ok(())

@@ -302,14 +302,20 @@ def main():
                     "mean_y": abs(ref["tip_mean"][1] - chk["tip_mean"][1]),
                 }
                 print(f"  {case:10s} refined   n = {CHK_N}, h = {CHK_H}: {chk['wall_solve_s']:.1f} s", flush=True)
+            # Same-mesh references (each timed n at the reference step): the
+            # timed runs' error at their step without the mesh's.
+            same = {n: ref if n == REF_N else run_dynamic(case, n, REF_H, integrator="genalpha")
+                    for n in ARGS.elements}
+            entry["same_mesh"] = {str(n): r for n, r in same.items()}
             results["reference"][case] = entry
             for r in results["timed"]:
                 if r["case"] == case:
-                    r["error_vs_ref"] = {
-                        "tip_t1": dist(r["tip_t1"], ref["tip_t1"]),
-                        "tip_t2": dist(r["tip_t2"], ref["tip_t2"]),
-                        "mean_y": abs(r["tip_mean"][1] - ref["tip_mean"][1]),
-                    }
+                    for key, against in (("error_vs_ref", ref), ("error_vs_same_mesh", same[r["n"]])):
+                        r[key] = {
+                            "tip_t1": dist(r["tip_t1"], against["tip_t1"]),
+                            "tip_t2": dist(r["tip_t2"], against["tip_t2"]),
+                            "mean_y": abs(r["tip_mean"][1] - against["tip_mean"][1]),
+                        }
 
     # ---------------------------------------------------------------- table
     print()
@@ -357,6 +363,7 @@ def main():
         "tip_mean_definition": "mean over all sensor samples at 1e-3 s spacing in [0, 2] s, including t = 0",
         "newton_criterion": f"residualMode = 1: L2 norm of the ODE2 increment <= {ARGS.newton_tol:g}",
         "reference": {"n": REF_N, "h": REF_H, "refined_n": CHK_N, "refined_h": CHK_H, "mode": ARGS.ref,
+                      "same_mesh": f"each timed n at h = {REF_H}",
                       "integrator": f"genalpha, spectral radius {ARGS.rho}"},
         "repeats": ARGS.repeats, "elements": ARGS.elements, "quick": ARGS.quick,
         "fast_module_requested": ARGS.fast,
