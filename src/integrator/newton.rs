@@ -43,15 +43,15 @@ pub enum JacobianPolicy {
 
 /// A contraction rate above which the next solve refreshes the matrix.
 ///
-/// A refresh (assembly and LU) costs about eight iterations on the paper's
-/// beams (`cargo bench --bench linear_solver`: 12 us per LU against
-/// 0.8 us per solve plus a residual at n = 30), so a slower contraction
-/// is cheaper to iterate through than to refresh. Measured on the 16
-/// cases of `cargo bench --bench peer` (cantilever and pendulum, n = 30
-/// and 120, generalized-alpha and HHT, tolerance 1e-8 and 1e-10), 0.3
-/// was 5-20 % faster than 0.1 in all but one (equal), 0.5 faster still
-/// on the cantilever at 1e-10 but slower on the pendulum, whose
-/// contraction degrades faster.
+/// A refresh (assembly and LU) costs about 9.5 iterations on the paper's
+/// beams at n = 30 (their shares of a profiled run), so a slower contraction
+/// is cheaper to iterate through than to refresh. Counted as iterations +
+/// 9.5 refreshes over 2000 steps (wall times on this shared machine vary
+/// more than the differences), 0.3 costs 11 % less than 0.1 on the
+/// cantilever with generalized-alpha at tolerance 1e-10, 9 % less on the
+/// pendulum, 3-4 % less with the default Newmark at n = 30 and 120 and 1 %
+/// at tolerance 1e-8; on a 10-element pendulum, whose LU costs only about
+/// four iterations, 8 % more.
 pub const THETA_REFRESH: f64 = 0.3;
 /// A contraction rate at which a modified-Newton solve is abandoned.
 const THETA_DIVERGE: f64 = 0.9;
