@@ -192,8 +192,6 @@ pub struct BandLu {
     band: Band,
     /// Band storage position of every pattern slot.
     position: Vec<usize>,
-    /// Band-order row of every pattern slot.
-    slot_row: Vec<usize>,
     /// Column-major band: entry `(i, j)` of the reordered matrix at
     /// `j * ld + kl + ku + i - j`; after factoring, `U` in offsets
     /// `0 ..= kl + ku` and `L`'s multipliers below.
@@ -274,11 +272,9 @@ impl BandLu {
             new_of[old] = new;
         }
         let mut position = vec![0; pattern.nnz()];
-        let mut slot_row = vec![0; pattern.nnz()];
         for (i, j, k) in pattern.entries() {
             let (i, j) = (new_of[i], new_of[j]);
             position[k] = j * ld + kl + ku + i - j;
-            slot_row[k] = i;
         }
         let padded = |w: usize| w.div_ceil(LANES) * LANES;
         // The window of a solve reaches one entry beyond a padded column.
@@ -286,7 +282,6 @@ impl BandLu {
         Self {
             ab: vec![0.0; n * ld],
             position,
-            slot_row,
             ld,
             pivot: vec![0; n],
             inverse_diagonal: vec![0.0; n],
@@ -321,14 +316,21 @@ impl BandLu {
         let (kl, ku, ld) = (self.band.kl, self.band.ku, self.ld);
         let kv = kl + ku;
         self.ab.fill(0.0);
-        // Each row's largest entry, gathered with the entries (rows in
-        // band order, as the scales).
+        for (&p, &v) in self.position.iter().zip(vals) {
+            self.ab[p] += v;
+        }
+        // Each row's largest entry, column by column: consecutive rows of
+        // a column are independent maxima (a row's own entries, a stride
+        // apart, would make one dependent chain per row).
         let d = &mut self.scale;
         d.fill(0.0);
-        for ((&p, &r), &v) in self.position.iter().zip(&self.slot_row).zip(vals) {
-            self.ab[p] += v;
-            if v.abs() > d[r] {
-                d[r] = v.abs();
+        for j in 0..n {
+            let first = j.saturating_sub(ku);
+            let column = &self.ab[j * ld + kv + first - j..j * ld + kv + 1 + kl.min(n - 1 - j)];
+            for (m, x) in d[first..].iter_mut().zip(column) {
+                if x.abs() > *m {
+                    *m = x.abs();
+                }
             }
         }
         let ab = &mut self.ab;
