@@ -1,7 +1,8 @@
 //! Randomised and boundary tests of the band LU against a dense LU with
 //! partial pivoting (written in review): random bands in random numberings
 //! with zero and tiny diagonals, a single interchange inside long window
-//! runs, U columns widened to 16, and right-hand sides that are not finite.
+//! runs, U columns widened to 16, right-hand sides that are not finite, and
+//! the pivots against threshold pivoting on the explicitly equilibrated matrix.
 
 use super::*;
 
@@ -269,4 +270,116 @@ fn extreme_but_well_conditioned_scalings_are_solved() {
             assert!((u - v).abs() < 1e-15, "{dense:?}: {u} vs {v}");
         }
     }
+}
+
+/// The pivots of threshold partial pivoting (0.1) on the explicitly
+/// equilibrated dense `D A D` of `a` (row-major, band order), candidates
+/// within `kl` rows below the diagonal: the rule [`BandLu::factor`] states,
+/// which it applies with row scales that move with the interchanged rows.
+/// `None` where round-off decides a pivot.
+fn equilibrated_pivots(a: &[f64], n: usize, kl: usize) -> Option<Vec<usize>> {
+    let mut m = a.to_vec();
+    let row_max = |m: &[f64], i: usize| (0..n).map(|c| m[i * n + c].abs()).fold(0.0, f64::max);
+    let mut d: Vec<f64> = (0..n)
+        .map(|i| {
+            let a = m[i * n + i].abs();
+            if a > 0.0 {
+                1.0 / a.max(1e-8 * row_max(&m, i)).sqrt()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    for i in 0..n {
+        if d[i] == 0.0 {
+            let largest = (0..n)
+                .map(|c| m[i * n + c].abs() * d[c])
+                .fold(0.0, f64::max);
+            d[i] = if largest > 0.0 { 1.0 / largest } else { 1.0 };
+        }
+    }
+    for i in 0..n {
+        for c in 0..n {
+            m[i * n + c] *= d[i] * d[c];
+        }
+    }
+    let mut pivots = Vec::with_capacity(n);
+    for j in 0..n {
+        let rows = j..(j + kl + 1).min(n);
+        let best = rows.clone().map(|i| m[i * n + j].abs()).fold(0.0, f64::max);
+        // Near-singular columns, near-ties with the threshold and between
+        // candidates (a multiplier row's largest scaled entry is one) are
+        // decided by round-off (the equilibrated entries are of one).
+        let ratio = m[j * n + j].abs() / best;
+        let close = rows
+            .clone()
+            .filter(|&i| m[i * n + j].abs() > best * (1.0 - 1e-9))
+            .count();
+        if best < 1e-9 || (ratio - 0.1).abs() < 1e-9 || (ratio < 0.1 && close > 1) {
+            return None;
+        }
+        let p = if m[j * n + j].abs() >= 0.1 * best {
+            j
+        } else {
+            rows.clone().find(|&i| m[i * n + j].abs() == best)?
+        };
+        pivots.push(p);
+        for c in 0..n {
+            m.swap(j * n + c, p * n + c);
+        }
+        for i in j + 1..n {
+            let f = m[i * n + j] / m[j * n + j];
+            for c in j..n {
+                m[i * n + c] -= f * m[j * n + c];
+            }
+        }
+    }
+    Some(pivots)
+}
+
+/// Review of the implicit scaling: on random bands with zero diagonals
+/// (interchanges) and rows and columns scaled by 1e-2..1e2 (so that the
+/// row scales decide pivots), the band LU picks exactly the pivots of
+/// threshold pivoting on the explicitly equilibrated matrix. (Dropping the
+/// interchange of the row scales with their rows fails this test.)
+#[test]
+fn pivots_are_those_of_the_explicitly_equilibrated_matrix() {
+    let mut rng = Rng(0x05ee_d0f5_ca1e);
+    let mut compared = 0;
+    let mut interchanged = 0;
+    for _ in 0..1500 {
+        let n = 2 + rng.below(40);
+        let (kl, ku) = (1 + rng.below(8), 1 + rng.below(8));
+        let scramble = rng.below(2) == 0;
+        let (p, mut vals, _) = random_case(&mut rng, n, kl, ku, 0.8, 0.4, scramble);
+        let r: Vec<f64> = (0..n).map(|_| 10f64.powf(2.0 * rng.unif())).collect();
+        let c: Vec<f64> = (0..n).map(|_| 10f64.powf(2.0 * rng.unif())).collect();
+        for (i, j, k) in p.entries() {
+            vals[k] *= r[i] * c[j];
+        }
+        let mut lu = BandLu::new(&p, Band::of(&p));
+        if lu.factor(&vals).is_err() {
+            continue;
+        }
+        // The matrix in band order, dense.
+        let order = &lu.band.order;
+        let mut new_of = vec![0; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_of[old] = new;
+        }
+        let mut dense = vec![0.0; n * n];
+        for (i, j, k) in p.entries() {
+            dense[new_of[i] * n + new_of[j]] = vals[k];
+        }
+        let Some(expected) = equilibrated_pivots(&dense, n, lu.band.kl) else {
+            continue;
+        };
+        assert_eq!(lu.pivot, expected, "n {n} kl {kl} ku {ku}");
+        compared += 1;
+        interchanged += usize::from(expected.iter().enumerate().any(|(j, &q)| q != j));
+    }
+    assert!(
+        compared > 1000 && interchanged > 300,
+        "{compared} compared, {interchanged} with interchanges"
+    );
 }
