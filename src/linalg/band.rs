@@ -4,9 +4,8 @@
 //! ordered along the chain.
 //!
 //! With `P A P^T` of lower bandwidth `kl` and upper bandwidth `ku`, the
-//! factorisation `P_r P A P^T = L U` (row interchanges `P_r` within the
-//! band as in LAPACK's `dgbtrf`, chosen on the symmetrically equilibrated
-//! matrix) keeps `L` within `kl` sub-diagonals and `U` within `kl + ku`
+//! factorisation `P_r D P A P^T D = L U` (`D` a symmetric equilibration,
+//! row interchanges `P_r` within the band as in LAPACK's `dgbtrf`) keeps `L` within `kl` sub-diagonals and `U` within `kl + ku`
 //! super-diagonals; on a beam, where no row is interchanged, within `ku`.
 //! The factors are stored per column, trimmed to their nonzeros and padded
 //! to eight, and a solve keeps the eight entries of the right-hand side
@@ -201,8 +200,7 @@ pub struct BandLu {
     pivot: Vec<usize>,
     /// `1 / U_jj`.
     inverse_diagonal: Vec<f64>,
-    /// The row scales of the pivot choice (see [`BandLu::factor`]): `D`
-    /// in band order, then interchanged with the rows.
+    /// The symmetric equilibration `D` (band order): `D A D` is factored.
     scale: Vec<f64>,
     /// The factors packed for the solves, column by column, each column
     /// trimmed to its nonzeros and padded with zeros to a multiple of
@@ -300,17 +298,17 @@ impl BandLu {
     /// Factorises the matrix with values `vals` (pattern order); `Singular`
     /// at a zero pivot.
     ///
-    /// Pivots are chosen on the symmetrically equilibrated matrix `D A D`,
-    /// `D_ii = |A_ii|^-1/2` (for a zero diagonal, a multiplier's row, the
-    /// inverse of its largest scaled entry), on which an elastic block has
-    /// a unit diagonal and off-diagonal entries below one whatever the
-    /// units of its coordinates: the diagonal pivot of column `j` is kept
-    /// unless it is below 0.1 of the column's largest entry (threshold
-    /// partial pivoting), so a beam's positive definite blocks keep their
-    /// band and multipliers' zero diagonals are pivoted away. `D` enters
-    /// only these comparisons, as the row scales `D_i |a_ij|` (the column's
-    /// `D_j` is common to its entries): the factors are those of `A`
-    /// itself, and a solve needs no scaling.
+    /// The matrix is first equilibrated, `D A D` with `D_ii = |A_ii|^-1/2`
+    /// (for a zero diagonal, a multiplier's row, the inverse of its largest
+    /// scaled entry), so that an elastic block has a unit diagonal and
+    /// off-diagonal entries below one whatever the units of its
+    /// coordinates. Rows are then interchanged only when the diagonal pivot
+    /// is below 0.1 of its column's largest entry (threshold partial
+    /// pivoting): a beam's positive definite blocks keep their band,
+    /// multipliers' zero diagonals are pivoted away. (Choosing the pivots
+    /// on row-scaled entries of the unscaled `A` instead, which saves the
+    /// scaling pass, was tried and dropped: `A`'s own factors overflow
+    /// where `D A D`'s do not, as for a diagonal of 1e-310.)
     pub fn factor(&mut self, vals: &[f64]) -> Result<(), LuFailure> {
         let n = self.pivot.len();
         let (kl, ku, ld) = (self.band.kl, self.band.ku, self.ld);
@@ -322,12 +320,12 @@ impl BandLu {
         // Each row's largest entry, column by column: consecutive rows of
         // a column are independent maxima (a row's own entries, a stride
         // apart, would make one dependent chain per row).
-        let d = &mut self.scale;
-        d.fill(0.0);
+        let row_max = &mut self.scale;
+        row_max.fill(0.0);
         for j in 0..n {
             let first = j.saturating_sub(ku);
             let column = &self.ab[j * ld + kv + first - j..j * ld + kv + 1 + kl.min(n - 1 - j)];
-            for (m, x) in d[first..].iter_mut().zip(column) {
+            for (m, x) in row_max[first..].iter_mut().zip(column) {
                 if x.abs() > *m {
                     *m = x.abs();
                 }
@@ -335,13 +333,15 @@ impl BandLu {
         }
         let ab = &mut self.ab;
         let at = |i: usize, j: usize| j * ld + kv + i - j;
+        // The scales, in place of the row maxima.
+        let d = row_max;
         for (i, d) in d.iter_mut().enumerate() {
             // A diagonal far below its row (1e-8 of its largest entry) is
             // scaled as if it were that: `1 / sqrt` of a subnormal would
             // overflow the scaled entries.
-            let a = ab[at(i, i)].abs();
+            let (a, largest) = (ab[at(i, i)].abs(), *d);
             *d = if a > 0.0 {
-                1.0 / a.max(1e-8 * *d).sqrt()
+                1.0 / a.max(1e-8 * largest).sqrt()
             } else {
                 0.0
             };
@@ -363,6 +363,14 @@ impl BandLu {
                 };
             }
         }
+        for (j, &dj) in d.iter().enumerate() {
+            let first = j.saturating_sub(ku);
+            let column = &mut ab[at(first, j)..=at((j + kl).min(n - 1), j)];
+            for (x, di) in column.iter_mut().zip(&d[first..]) {
+                // Entry first: the two factors' product may overflow.
+                *x = *x * di * dj;
+            }
+        }
         self.lower.clear();
         self.upper.clear();
         // Last column reached by the interchanges so far.
@@ -370,17 +378,15 @@ impl BandLu {
         for j in 0..n {
             let rows = kl.min(n - 1 - j);
             let diag = j * ld + kv;
-            // The largest row-scaled entry of the column, in two
-            // independent lanes (a single running maximum is a chain of
-            // dependent comparisons); NaN on the diagonal stays NaN.
-            let scaled = |i: usize| d[j + i] * ab[diag + i].abs();
-            let kept = scaled(0);
+            // The column's largest entry, in two independent lanes (a
+            // single running maximum is a chain of dependent comparisons);
+            // NaN on the diagonal stays NaN.
+            let kept = ab[diag].abs();
             let mut lanes = [kept, 0.0];
-            for i in 1..=rows {
-                let x = scaled(i);
+            for (i, x) in ab[diag + 1..=diag + rows].iter().enumerate() {
                 let lane = &mut lanes[i & 1];
-                if x > *lane {
-                    *lane = x;
+                if x.abs() > *lane {
+                    *lane = x.abs();
                 }
             }
             let best = if lanes[1] > lanes[0] {
@@ -391,22 +397,22 @@ impl BandLu {
             if best == 0.0 || !best.is_finite() {
                 return Err(LuFailure::Singular);
             }
-            // The first largest entry when the diagonal is below threshold.
+            // The first largest entry when the diagonal is below threshold
+            // (then one below it is the largest).
             let p = if kept >= PIVOT_THRESHOLD * best {
                 0
             } else {
-                // (Always found: best is not the diagonal here.)
-                (1..=rows).find(|&i| scaled(i) == best).unwrap_or(0)
+                (1..=rows)
+                    .find(|&i| ab[diag + i].abs() == best)
+                    .expect("the largest entry is below the diagonal")
             };
             self.pivot[j] = j + p;
             reach = reach.max((j + self.band.ku + p).min(n - 1));
             if p != 0 {
-                // Rows j and j + p, columns j ..= reach; the row scale
-                // moves with its row.
+                // Rows j and j + p, columns j ..= reach.
                 for c in j..=reach {
                     ab.swap(c * ld + kv + j - c, c * ld + kv + j + p - c);
                 }
-                d.swap(j, j + p);
             }
             let inv = 1.0 / ab[diag];
             self.inverse_diagonal[j] = inv;
@@ -464,8 +470,8 @@ impl BandLu {
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
         let o = self.front;
         let b = &mut self.work;
-        for (x, &old) in b[o..].iter_mut().zip(&self.band.order) {
-            *x = rhs[old];
+        for ((x, &old), d) in b[o..].iter_mut().zip(&self.band.order).zip(&self.scale) {
+            *x = rhs[old] * d;
         }
         // L: interchanges and eliminations, column by column; runs of
         // columns without interchange and with one window of multipliers
@@ -538,8 +544,8 @@ impl BandLu {
                 }
             }
         }
-        for (x, &old) in b[o..].iter().zip(&self.band.order) {
-            rhs[old] = *x;
+        for ((x, &old), d) in b[o..].iter().zip(&self.band.order).zip(&self.scale) {
+            rhs[old] = *x * d;
         }
     }
 }

@@ -253,21 +253,57 @@ fn nan_in_work_does_not_poison_next_solve() {
 #[test]
 fn extreme_but_well_conditioned_scalings_are_solved() {
     // Found in review: a subnormal diagonal and entries of 1e+-200 made
-    // the equilibration overflow into a false `Singular`.
-    for dense in [[1e-310, 1.0, 1.0, 1.0], [1e-200, 1e200, 1e200, 1e-200]] {
-        let p = Pattern::new(2, [(0, 1), (1, 0)]);
+    // the equilibration overflow into a false `Singular`; the second
+    // review's cases overflow the factors of the unscaled matrix (1 / 1e-310,
+    // a multiplier 5 sqrt(1.7e308 / 3e-308)) though `D A D` is tame.
+    let coupled = |d: [f64; 3]| {
+        let c = |i: usize, j: usize| 0.5 * (d[i] * d[j]).sqrt();
+        vec![
+            d[0],
+            c(0, 1),
+            0.0,
+            c(1, 0),
+            d[1],
+            c(1, 2),
+            0.0,
+            c(2, 1),
+            d[2],
+        ]
+    };
+    let (big, tiny) = (1.7e308, 3e-308);
+    let cases: Vec<(usize, Vec<f64>)> = vec![
+        (2, vec![1e-310, 1.0, 1.0, 1.0]),
+        (2, vec![1e-200, 1e200, 1e200, 1e-200]),
+        (2, vec![1e-310, 1e-311, 1e-311, 1.0]),
+        (3, coupled([1e-310, 1.0, 2.0])),
+        (1, vec![1e-310]),
+        (2, vec![tiny, 1e-301, 5.0 * (tiny * big).sqrt(), big]),
+    ];
+    for (n, dense) in cases {
+        let entries = (0..n).flat_map(|i| (0..n).map(move |j| (i, j)));
+        let p = Pattern::new(n, entries.filter(|&(i, j)| dense[i * n + j] != 0.0));
         let mut vals = vec![0.0; p.nnz()];
         for (i, j, k) in p.entries() {
-            vals[k] = dense[2 * i + j];
+            vals[k] = dense[i * n + j];
         }
         let mut lu = BandLu::new(&p, Band::of(&p));
-        lu.factor(&vals).unwrap();
-        let x = [0.5, -0.25];
-        let mut b = vec![0.0; 2];
+        lu.factor(&vals)
+            .unwrap_or_else(|e| panic!("{dense:?}: {e:?}"));
+        // Of one in the equilibrated unknowns: x_i = y_i / sqrt(|a_ii|).
+        let x: Vec<f64> = [0.5, -0.25, 0.125][..n]
+            .iter()
+            .enumerate()
+            .map(|(i, y)| match dense[i * n + i].abs() {
+                0.0 => *y,
+                a => y / a.sqrt(),
+            })
+            .collect();
+        let mut b = vec![0.0; n];
         p.mul_add(&vals, &x, &mut b);
         lu.solve_in_place(&mut b);
-        for (u, v) in b.iter().zip(x) {
-            assert!((u - v).abs() < 1e-15, "{dense:?}: {u} vs {v}");
+        for (u, v) in b.iter().zip(&x) {
+            // Subnormal right-hand sides carry ~1e-13 relative round-off.
+            assert!((u - v).abs() < 1e-12 * v.abs(), "{dense:?}: {u} vs {v}");
         }
     }
 }
@@ -337,11 +373,11 @@ fn equilibrated_pivots(a: &[f64], n: usize, kl: usize) -> Option<Vec<usize>> {
     Some(pivots)
 }
 
-/// Review of the implicit scaling: on random bands with zero diagonals
-/// (interchanges) and rows and columns scaled by 1e-2..1e2 (so that the
-/// row scales decide pivots), the band LU picks exactly the pivots of
-/// threshold pivoting on the explicitly equilibrated matrix. (Dropping the
-/// interchange of the row scales with their rows fails this test.)
+/// On random bands with zero diagonals (interchanges) and rows and columns
+/// scaled by 1e-2..1e2 (so that the scales decide pivots), the band LU
+/// picks exactly the pivots of threshold pivoting on the explicitly
+/// equilibrated dense matrix. (Written for an implicit, row-scaled pivot
+/// choice, which it checked, since dropped: see `BandLu::factor`.)
 #[test]
 fn pivots_are_those_of_the_explicitly_equilibrated_matrix() {
     let mut rng = Rng(0x05ee_d0f5_ca1e);
@@ -358,9 +394,7 @@ fn pivots_are_those_of_the_explicitly_equilibrated_matrix() {
             vals[k] *= r[i] * c[j];
         }
         let mut lu = BandLu::new(&p, Band::of(&p));
-        if lu.factor(&vals).is_err() {
-            continue;
-        }
+        let factored = lu.factor(&vals);
         // The matrix in band order, dense.
         let order = &lu.band.order;
         let mut new_of = vec![0; n];
@@ -371,7 +405,13 @@ fn pivots_are_those_of_the_explicitly_equilibrated_matrix() {
         for (i, j, k) in p.entries() {
             dense[new_of[i] * n + new_of[j]] = vals[k];
         }
-        let Some(expected) = equilibrated_pivots(&dense, n, lu.band.kl) else {
+        let expected = equilibrated_pivots(&dense, n, lu.band.kl);
+        // A failed factorisation only where round-off decides a pivot.
+        if factored.is_err() {
+            assert!(expected.is_none(), "n {n} kl {kl} ku {ku}: {factored:?}");
+            continue;
+        }
+        let Some(expected) = expected else {
             continue;
         };
         assert_eq!(lu.pivot, expected, "n {n} kl {kl} ku {ku}");
