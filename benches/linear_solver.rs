@@ -9,7 +9,10 @@
 //! blocks scaled as Newton scales them. 5 rounds, each timing every case
 //! and solver in turn (a busy spell of a shared machine slows all alike);
 //! the median per factorisation and per solve over all rounds, also per
-//! unknown.
+//! unknown. Beside them, the system's own costs: an assembly of the
+//! iteration matrix and a residual, and what a modified-Newton refresh
+//! (assembly and factorisation) costs in iterations (residual and solve)
+//! with the band LU.
 
 use std::time::Instant;
 
@@ -21,15 +24,17 @@ use flexmb::scene::ScalesDef;
 use flexmb::system::System;
 use flexmb::{Model, samples};
 
-/// The iteration matrix of `scene`'s system and its dimension.
+/// Newmark's mass coefficient `1 / (beta h^2)`, beta = 0.3025, h = 1e-3 s.
+const C_MASS: f64 = 1.0 / (0.3025 * 1e-3 * 1e-3);
+
+/// `scene`'s system and its iteration matrix.
 fn matrix(scene: &flexmb::Scene) -> flexmb::Result<(System, Vec<f64>)> {
     let model = Model::from_scene(scene)?;
     let scales = Scales::from_def(&model, ScalesDef::None)?;
     let mut system = System::new(model, scales);
     let (nq, nl) = (system.n_q(), system.n_lambda());
     let mut vals = vec![0.0; system.pattern().nnz()];
-    let c_mass = 1.0 / (0.3025 * 1e-3 * 1e-3);
-    system.iteration_matrix(0.0, &vec![0.0; nq], &vec![0.0; nl], c_mass, 1.0, &mut vals);
+    system.iteration_matrix(0.0, &vec![0.0; nq], &vec![0.0; nl], C_MASS, 1.0, &mut vals);
     // Newton's scaling of the constraint blocks: the largest diagonal entry.
     let p = system.pattern();
     let s = (0..nq)
@@ -70,7 +75,26 @@ fn main() -> flexmb::Result<()> {
     }
     // Per (case, solver): factorisation and solve times (s).
     let mut times = vec![[Vec::new(), Vec::new()]; cases.len() * solvers.len()];
+    // Per case: assembly and residual times (s).
+    let mut own = vec![[Vec::new(), Vec::new()]; cases.len()];
     for _ in 0..ROUNDS {
+        for (c, (system, vals)) in systems.iter_mut().enumerate() {
+            let (nq, nl) = (system.n_q(), system.n_lambda());
+            let (q, lambda) = (vec![0.0; nq], vec![0.0; nl]);
+            let mut out = vals.clone();
+            let reps = repeats(nq + nl);
+            let start = Instant::now();
+            for _ in 0..reps {
+                system.iteration_matrix(0.0, &q, &lambda, C_MASS, 1.0, &mut out);
+            }
+            own[c][0].push(start.elapsed().as_secs_f64() / reps as f64);
+            let mut r = vec![0.0; nq + nl];
+            let start = Instant::now();
+            for _ in 0..reps {
+                system.residual(0.0, &q, &q, &lambda, 1.0, &mut r);
+            }
+            own[c][1].push(start.elapsed().as_secs_f64() / reps as f64);
+        }
         for (c, (system, vals)) in systems.iter().enumerate() {
             let p = system.pattern();
             let rhs: Vec<f64> = (0..p.n()).map(|i| 1.0 + (i % 7) as f64).collect();
@@ -104,11 +128,15 @@ fn main() -> flexmb::Result<()> {
         "factor ns/unk",
         "solve ns/unk"
     );
+    let mut band = Vec::new();
     for (c, &(case, n)) in cases.iter().enumerate() {
         let unknowns = systems[c].0.pattern().n();
         for (s, solver) in ["band", "sparse"].iter().enumerate() {
             let [f, v] = &times[c * solvers.len() + s];
             let (f, v) = (median(f.clone()), median(v.clone()));
+            if s == 0 {
+                band.push((f, v));
+            }
             println!(
                 "{case:>10} {n:>6} {unknowns:>8} {solver:>7} {:>12.1} {:>10.2} {:>14.1} {:>12.2}",
                 f * 1e6,
@@ -117,6 +145,21 @@ fn main() -> flexmb::Result<()> {
                 v * 1e9 / unknowns as f64
             );
         }
+    }
+    println!();
+    println!(
+        "{:>10} {:>6} {:>14} {:>13} {:>28}",
+        "case", "n", "assembly (us)", "residual (us)", "refresh / iteration (band)"
+    );
+    for (c, &(case, n)) in cases.iter().enumerate() {
+        let (assembly, residual) = (median(own[c][0].clone()), median(own[c][1].clone()));
+        let (factor, solve) = band[c];
+        println!(
+            "{case:>10} {n:>6} {:>14.1} {:>13.1} {:>28.1}",
+            assembly * 1e6,
+            residual * 1e6,
+            (assembly + factor) / (residual + solve)
+        );
     }
     Ok(())
 }

@@ -43,15 +43,21 @@ pub enum JacobianPolicy {
 
 /// A contraction rate above which the next solve refreshes the matrix.
 ///
-/// A refresh (assembly and LU) costs about 9.5 iterations on the paper's
-/// beams at n = 30 (their shares of a profiled run), so a slower contraction
-/// is cheaper to iterate through than to refresh. Counted as iterations +
-/// 9.5 refreshes over 2000 steps (wall times on this shared machine vary
-/// more than the differences), 0.3 costs 11 % less than 0.1 on the
-/// cantilever with generalized-alpha at tolerance 1e-10, 9 % less on the
-/// pendulum, 3-4 % less with the default Newmark at n = 30 and 120 and 1 %
-/// at tolerance 1e-8; on a 10-element pendulum, whose LU costs only about
-/// four iterations, 8 % more.
+/// A refresh (assembly and LU) costs about 9.5 iterations (residual and
+/// solve) on the paper's beams, `cargo bench --bench linear_solver`, so a
+/// slower contraction is cheaper to iterate through than to refresh.
+/// Counted as iterations + 9.5 refreshes (2000 steps of 1e-3 s; wall times
+/// on this shared machine varied more than the differences), 0.3 against
+/// 0.1 (iterations per step, LUs):
+///
+/// | case | 0.1 | 0.3 | cost |
+/// |---|---|---|---|
+/// | cantilever n = 30, generalized-alpha, tol 1e-10 | 3.22, 571 | 3.37, 398 | -11 % |
+/// | pendulum n = 30, generalized-alpha, tol 1e-10 | 4.00, 468 | 4.78, 186 | -9 % |
+/// | pendulum n = 30, default Newmark | 3.38, 279 | 3.88, 137 | -4 % |
+/// | pendulum n = 120, default Newmark | 3.30, 253 | 3.67, 144 | -3 % |
+/// | pendulum n = 120, HHT, tol 1e-8 | 2.39, 162 | 2.53, 122 | -2 % |
+/// | pendulum n = 10, default Newmark | 3.69, 142 | 4.39, 54 | +6 % |
 pub const THETA_REFRESH: f64 = 0.3;
 /// A contraction rate at which a modified-Newton solve is abandoned.
 const THETA_DIVERGE: f64 = 0.9;
