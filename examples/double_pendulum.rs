@@ -20,10 +20,14 @@
 //! is O(h^2) (1.3e-2 J at h = 1e-3 s, 3.8e-3 J at 5e-4 s), not a decay.
 //!
 //! The non-dimensional path at h* = h / T gives the same history (asserted
-//! to 1e-9 m).
+//! to 1e-9 m over 2 s), both paths with full Newton: modified Newton's
+//! refresh decisions, which round-off can tip differently in the two
+//! paths, would leave differences at the Newton tolerance (measured 4e-9 m
+//! by 2 s) that the pendulum's chaos then amplifies.
 //!
 //! Run: `cargo run --release --example double_pendulum`
 
+use flexmb::integrator::JacobianPolicy;
 use flexmb::scene::{ScalesDef, Scene};
 use flexmb::simulation;
 
@@ -59,14 +63,18 @@ fn main() -> flexmb::Result<()> {
     assert!(drift < 1e-3 * max_kinetic, "energy drift {drift:e} J");
     assert!(run.max_constraint_violation < 1e-9);
 
-    let nd = simulation::run(&simulation::non_dimensional(&scene, ScalesDef::Paper)?)?;
+    let mut full = scene.clone();
+    full.solver.jacobian = JacobianPolicy::Full;
+    let dim = simulation::run(&full)?;
+    let nd = simulation::run(&simulation::non_dimensional(&full, ScalesDef::Paper)?)?;
     // The tip's distance between the two paths, over the first `t` seconds.
     let (a, b) = (
-        traj.sensor("tip").expect("tip"),
+        dim.trajectory.sensor("tip").expect("tip"),
         nd.trajectory.sensor("tip").expect("tip"),
     );
     let apart = |t: f64| {
-        traj.times
+        dim.trajectory
+            .times
             .iter()
             .zip(a.iter().zip(b))
             .take_while(|(s, _)| **s <= t)
@@ -78,14 +86,14 @@ fn main() -> flexmb::Result<()> {
         .map(|&t| format!("{t} s: {:.1e}", apart(t)))
         .collect();
     println!(
-        "non-dimensional path (T = {:.4} s), tip distance to the dimensional run up to {} m; {:.3} s wall",
+        "non-dimensional path (T = {:.4} s, both paths full Newton), tip distance to the dimensional run up to {} m; {:.3} s wall",
         nd.scales.time,
         spread.join(", "),
         nd.wall_time_s
     );
-    // The paths agree to the Newton tolerance (1e-10 L) per step; the
-    // double pendulum's motion amplifies any difference exponentially (the
-    // spread above), so the round-off bound holds over the first seconds.
+    // The paths agree to round-off per step; the double pendulum's motion
+    // amplifies any difference exponentially (the spread above), so the
+    // bound holds over the first seconds.
     assert!(
         apart(2.0) < 1e-9,
         "ND and DIM differ by {:e} m by t = 2 s",

@@ -5,16 +5,18 @@
 //!
 //! With `P A P^T` of lower bandwidth `kl` and upper bandwidth `ku`, the
 //! factorisation `P_r D P A P^T D = L U` (`D` a symmetric equilibration,
-//! row interchanges `P_r` within the band as in LAPACK's `dgbtrf`) keeps `L` within `kl` sub-diagonals and `U` within `kl + ku`
-//! super-diagonals; on a beam, where no row is interchanged, within `ku`.
+//! row interchanges `P_r` within the band as in LAPACK's `dgbtrf`) keeps
+//! `L` within `kl` sub-diagonals and `U` within `kl + ku` super-diagonals;
+//! on a beam, where no row is interchanged, within `ku`.
 //! The factors are stored per column, trimmed to their nonzeros and padded
 //! to eight, and a solve keeps the eight entries of the right-hand side
 //! the next columns update in registers instead of storing and reloading
 //! them. Measured against faer's sparse LU on the 488-unknown band of 7 of
 //! the cantilever with n = 120 (`cargo bench --bench linear_solver`):
-//! solve 3.0 us against 6.1 us, numeric factorisation 46 us against
-//! 112 us. (A solve compiled with fused multiply-adds, halving the latency
-//! of each column's update of the next, was measured no faster.)
+//! solve 3.1 us against 6.3 us, numeric factorisation 45 us against
+//! 115 us. (An experiment, not kept, with the solve compiled for fused
+//! multiply-adds, which halve the latency of each column's update of the
+//! next, was no faster.)
 
 use super::{LuFailure, Pattern};
 
