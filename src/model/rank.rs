@@ -609,13 +609,10 @@ mod tests {
     /// Closed four-bar: crank O_A-B, coupler B-C, rocker C-O_D; joints 0..4
     /// are the pins at O_A, B, C, O_D. 9 coordinates, 8 equations, 1 DOF.
     /// Also returns the pin at B (crank, coupler, point) for duplication.
-    fn four_bar() -> (Vec<OwnedRow>, (Link, Link, [f64; 2])) {
-        let (o_a, b, c, o_d) = (
-            [0.0, 0.0],
-            [1.0_f64.cos(), 1.0_f64.sin()],
-            [3.0, 1.8],
-            [4.0, 0.0],
-        );
+    /// A four-bar linkage O_A - B - C - O_D pinned at its four corners.
+    fn four_bar_through(
+        [o_a, b, c, o_d]: [[f64; 2]; 4],
+    ) -> (Vec<OwnedRow>, (Link, Link, [f64; 2])) {
         let crank = Link::between(0, o_a, b);
         let coupler = Link::between(1, b, c);
         let rocker = Link::between(2, c, o_d);
@@ -629,6 +626,15 @@ mod tests {
         .flatten()
         .collect();
         (rows, (crank, coupler, b))
+    }
+
+    fn four_bar() -> (Vec<OwnedRow>, (Link, Link, [f64; 2])) {
+        four_bar_through([
+            [0.0, 0.0],
+            [1.0_f64.cos(), 1.0_f64.sin()],
+            [3.0, 1.8],
+            [4.0, 0.0],
+        ])
     }
 
     #[test]
@@ -653,19 +659,7 @@ mod tests {
         // branches cross): the *state*, not the topology, is singular. The
         // self-stress is an equal axial force in the three links, so the x
         // row of the pin at O_D combines the x rows of the other pins.
-        let (o_a, b, c, o_d) = ([0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [4.0, 0.0]);
-        let crank = Link::between(0, o_a, b);
-        let coupler = Link::between(1, b, c);
-        let rocker = Link::between(2, c, o_d);
-        let data: Vec<_> = [
-            revolute(crank, None, o_a, 0),
-            revolute(crank, Some(coupler), b, 1),
-            revolute(coupler, Some(rocker), c, 2),
-            revolute(rocker, None, o_d, 3),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
+        let (data, _) = four_bar_through([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [4.0, 0.0]]);
         let rows = joint_rows(&data);
         let dep = first_dependent(&rows, RANK_TOLERANCE).expect("change point");
         assert_eq!(dep.row, 6);

@@ -332,6 +332,22 @@ fn legend<'a, DB: DrawingBackend + 'a>(
 const COLORS: [plotters::style::RGBColor; 3] = [BLUE, ORANGE, GREEN];
 const MARKERS: [Marker; 3] = [Marker::Circle, Marker::Triangle, Marker::Square];
 
+/// The line of path `v` (its colour and marker; ND physical dashed with
+/// larger hollow markers, so that it shows where it lies on DIM).
+fn path_line(v: usize, label: String, points: Vec<(f64, f64)>) -> Series {
+    Series {
+        label: Some(label),
+        points,
+        color: COLORS[v],
+        line: true,
+        dashed: v == 1,
+        marker: MARKERS[v],
+        filled: v == 0,
+        size: if v == 1 { 6 } else { 4 },
+        width: 2,
+    }
+}
+
 /// Writes the report's five figures into `out`.
 pub(crate) fn figures(
     plan: &Plan,
@@ -357,17 +373,11 @@ pub(crate) fn figures(
                 p.sort_by(|a, b| b.0.total_cmp(&a.0));
                 p.into_iter().map(|(_, t, e)| (t, e)).collect()
             };
-            series.push(Series {
-                label: Some(format!("{}, n = {fnn} (h varies)", variant.short())),
-                points: pts(&|r| r.elements == fnn),
-                color: COLORS[v],
-                line: true,
-                dashed: v == 1,
-                marker: MARKERS[v],
-                filled: v == 0,
-                size: if v == 1 { 6 } else { 4 },
-                width: 2,
-            });
+            series.push(path_line(
+                v,
+                format!("{}, n = {fnn} (h varies)", variant.short()),
+                pts(&|r| r.elements == fnn),
+            ));
             series.push(Series {
                 label: Some(format!("{}, other n", variant.short())),
                 points: pts(&|r| r.elements != fnn),
@@ -408,23 +418,16 @@ pub(crate) fn figures(
             let series = Variant::all()
                 .iter()
                 .enumerate()
-                .map(|(v, variant)| Series {
-                    label: Some(variant.short()),
-                    points: plan
+                .map(|(v, variant)| {
+                    let points = plan
                         .elements
                         .iter()
                         .filter_map(|&n| {
                             let m = find(records, case, v, n, fh)?.ok()?;
                             Some((n as f64, m.wall_time_s))
                         })
-                        .collect(),
-                    color: COLORS[v],
-                    line: true,
-                    dashed: v == 1,
-                    marker: MARKERS[v],
-                    filled: v == 0,
-                    size: if v == 1 { 6 } else { 4 },
-                    width: 2,
+                        .collect();
+                    path_line(v, variant.short(), points)
                 })
                 .collect();
             Panel {
