@@ -5,7 +5,8 @@
 //! each run every mesh in turn (so a busy spell of a shared machine slows
 //! all sizes alike), the median over all runs of a size:
 //! cost per step and per element-step, Newton iterations per step, LU
-//! factorisations, and the ratio t(10 000) / t(100) (linear growth: 100).
+//! factorisations, and the ratio t(10 000) / t(100) (linear growth: 100),
+//! also per Newton iteration (the large mesh takes more per step).
 //!
 //! `cargo bench --bench step_cost -- --memory`: one 2 s run at n = 10 000
 //! with one sensor, then the process's peak resident memory (VmHWM).
@@ -84,10 +85,15 @@ fn main() -> flexmb::Result<()> {
         );
     }
     let fastest = |n: usize| samples[&n].iter().copied().fold(f64::INFINITY, f64::min);
+    let iterations = |n: usize| {
+        let s = counts[&n];
+        s.newton_iterations as f64 / s.steps as f64
+    };
     println!(
-        "t(10000) / t(100) = {:.1} of the medians, {:.1} of the fastest runs (linear growth: 100)",
+        "t(10000) / t(100) = {:.1} of the medians, {:.1} of the fastest runs (linear growth: 100); per Newton iteration {:.1}",
         per_step[&10_000] / per_step[&100],
-        fastest(10_000) / fastest(100)
+        fastest(10_000) / fastest(100),
+        per_step[&10_000] / per_step[&100] * iterations(100) / iterations(10_000)
     );
     Ok(())
 }
