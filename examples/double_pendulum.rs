@@ -91,9 +91,10 @@ fn main() -> flexmb::Result<()> {
         spread.join(", "),
         nd.wall_time_s
     );
-    // The paths agree to round-off per step; the double pendulum's motion
-    // amplifies any difference exponentially (the spread above), so the
-    // bound holds over the first seconds.
+    // With no refresh decisions to tip, the paths agree far below the
+    // Newton tolerance per step; the double pendulum's motion amplifies any
+    // difference exponentially (the spread above), so the bound holds over
+    // the first seconds.
     assert!(
         apart(2.0) < 1e-9,
         "ND and DIM differ by {:e} m by t = 2 s",

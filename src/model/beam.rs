@@ -97,24 +97,17 @@ fn kron8(m: &Mat4) -> Mat8 {
 /// (32 multiply-adds instead of 64).
 #[inline]
 fn kron_apply(m: &Mat4, e: &Vec8) -> Vec8 {
-    let mut out = Vec8::zeros();
-    for i in 0..4 {
-        let (mut x, mut y) = (0.0, 0.0);
-        for j in 0..4 {
-            x += m[(i, j)] * e[2 * j];
-            y += m[(i, j)] * e[2 * j + 1];
-        }
-        out[2 * i] = x;
-        out[2 * i + 1] = y;
-    }
-    out
+    kron_terms(
+        m,
+        std::array::from_fn::<_, 4, _>(|j| (j, [e[2 * j], e[2 * j + 1]])),
+    )
 }
 
 /// `kron(m, I2) e` for an `e` whose only nonzero node blocks are the
 /// `(j, [x, y])` of `terms`: the residual's bending and axial vectors have
-/// zero blocks (`0 * m` is not folded away by the compiler), so this skips
-/// a half and a quarter of [`kron_apply`]'s multiply-adds. Same sums in the
-/// same order, without the zero terms.
+/// zero blocks (`0 * m` is not folded away by the compiler), so passing only
+/// the nonzero blocks skips a half and a quarter of the multiply-adds.
+/// Same sums in the same order, without the zero terms.
 #[inline]
 fn kron_terms<const K: usize>(m: &Mat4, terms: [(usize, [f64; 2]); K]) -> Vec8 {
     let mut out = Vec8::zeros();
