@@ -135,19 +135,19 @@ fn generalized_alpha_is_second_order() {
     }
 }
 
+/// Newmark's trapezoidal rule (beta = 1/4, gamma = 1/2).
+const TRAPEZOIDAL: Method = Method::Newmark {
+    beta: 0.25,
+    gamma: 0.5,
+};
+
 #[test]
 fn generalized_alpha_without_damping_is_the_trapezoidal_rule() {
     // rho_inf = 1: alpha_m = alpha_f = 1/2, beta = 1/4, gamma = 1/2, and
     // a_0 = q''_0 keeps the algorithmic acceleration equal to q'' at every
     // step, so the steps are the trapezoidal rule's.
     let a = error_at_one(Method::GeneralizedAlpha { rho_inf: 1.0 }, 1e-3);
-    let b = error_at_one(
-        Method::Newmark {
-            beta: 0.25,
-            gamma: 0.5,
-        },
-        1e-3,
-    );
+    let b = error_at_one(TRAPEZOIDAL, 1e-3);
     assert!((a - b).abs() < 1e-12, "{a} vs {b}");
 }
 
@@ -191,13 +191,7 @@ fn generalized_alpha_damps_the_highest_frequencies_to_rho_inf() {
 #[test]
 fn hht_with_zero_alpha_is_the_trapezoidal_rule() {
     let a = error_at_one(Method::Hht { alpha: 0.0 }, 1e-3);
-    let b = error_at_one(
-        Method::Newmark {
-            beta: 0.25,
-            gamma: 0.5,
-        },
-        1e-3,
-    );
+    let b = error_at_one(TRAPEZOIDAL, 1e-3);
     assert!((a - b).abs() < 1e-14, "{a} vs {b}");
 }
 
