@@ -138,3 +138,39 @@ fn generalized_alpha_is_second_order_on_the_constrained_pendulum() {
         "errors {errors:?}: order {order}"
     );
 }
+
+/// Modified Newton's refresh rule (`integrator::THETA_REFRESH`) keeps a
+/// matrix that stays good and renews one that goes stale, without moving
+/// the result off full Newton's by more than the tolerance allows.
+#[test]
+fn modified_newton_keeps_a_good_matrix_and_renews_a_stale_one() {
+    use flexmb::integrator::{JacobianPolicy, REFRESH_COST};
+    // The steel cantilever at tol 1e-8 converges in one or two iterations
+    // a step all along: 3 LUs in 2000 steps (measured), where a rule that
+    // counted its two-iteration steps as staleness took 41.
+    let mut s = samples::cantilever(10);
+    s.solver.tolerance = 1e-8;
+    let run = simulation::run(&s).unwrap();
+    assert!(run.stats.factorizations <= 5, "{:?}", run.stats);
+    // The swinging pendulum's matrix goes stale within tens of steps:
+    // iterations + REFRESH_COST LUs per step measured 4.11 (3.52, 124 LUs),
+    // against 4.65 (4.39, 54 LUs) when refreshing only at a contraction
+    // rate of 0.3.
+    let reuse = simulation::run(&samples::pendulum(10)).unwrap();
+    let stats = reuse.stats;
+    let cost = (stats.newton_iterations as f64 + REFRESH_COST * stats.factorizations as f64)
+        / stats.steps as f64;
+    assert!(cost < 4.4, "{cost}: {stats:?}");
+    let mut full = samples::pendulum(10);
+    full.solver.jacobian = JacobianPolicy::Full;
+    let full = simulation::run(&full).unwrap();
+    // Both stop at increments below 1e-10 of the 1 m beam; the 2000
+    // steps' remaining errors are of that order each.
+    for t in [1.0, 2.0] {
+        let (a, b) = (
+            reuse.trajectory.position_at("tip", t).unwrap(),
+            full.trajectory.position_at("tip", t).unwrap(),
+        );
+        assert!(distance(a, b) < 1e-7, "t = {t}: {a:?} against {b:?}");
+    }
+}
