@@ -38,6 +38,8 @@ impl Band {
     /// neighbours and each other (a beam node's four coordinates) are
     /// ordered as one: the chain of nodes then keeps the band of its
     /// natural order (7 for a beam) instead of RCM's wider level sets.
+    /// Of RCM and its reversal, the narrower storage, then the ordering
+    /// with fewer runs of consecutive unknowns (see below).
     pub fn of(pattern: &Pattern) -> Self {
         let n = pattern.n();
         let mut closed: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
@@ -72,11 +74,26 @@ impl Band {
                 a
             })
             .collect();
-        let order: Vec<usize> = reverse_cuthill_mckee(&adj)
+        // A reversed ordering has the band of the original with kl and ku
+        // swapped; of the two, the narrower storage, then the one that keeps
+        // more unknowns after their predecessor in the pattern (a beam's
+        // nodes ascending rather than descending): the solve's permutation
+        // then copies a few long runs instead of gathering entry by entry.
+        let rcm = reverse_cuthill_mckee(&adj);
+        let cm: Vec<usize> = rcm.iter().rev().copied().collect();
+        [rcm, cm]
             .into_iter()
-            .flat_map(|g| members[g].iter().copied())
-            .collect();
-        let mut position = vec![0; n];
+            .map(|groups| {
+                let order = groups.iter().flat_map(|&g| members[g].iter().copied());
+                Self::with_order(pattern, order.collect())
+            })
+            .min_by_key(|b| (b.storage(), b.runs().len()))
+            .expect("two orientations")
+    }
+
+    /// `order` and the bandwidths it leaves `pattern`.
+    fn with_order(pattern: &Pattern, order: Vec<usize>) -> Self {
+        let mut position = vec![0; order.len()];
         for (new, &old) in order.iter().enumerate() {
             position[old] = new;
         }
@@ -87,6 +104,19 @@ impl Band {
             ku = ku.max(pj.saturating_sub(pi));
         }
         Self { order, kl, ku }
+    }
+
+    /// The ordering as maximal runs `(new, old, len)`: `order[new + k] =
+    /// old + k` for `k < len`.
+    fn runs(&self) -> Vec<(usize, usize, usize)> {
+        let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+        for (new, &old) in self.order.iter().enumerate() {
+            match runs.last_mut() {
+                Some((_, start, len)) if *start + *len == old => *len += 1,
+                _ => runs.push((new, old, 1)),
+            }
+        }
+        runs
     }
 
     /// Entries of the band storage the factorisation needs, `n (2 kl + ku + 1)`.
@@ -217,6 +247,9 @@ pub struct BandLu {
     /// order of processing).
     forward: Vec<Segment>,
     backward: Vec<Segment>,
+    /// The band ordering as runs `(new, old, len)` of consecutive unknowns:
+    /// the solve's permutation, slice by slice.
+    runs: Vec<(usize, usize, usize)>,
     /// The right-hand side in the band ordering, behind `front` entries and
     /// followed by as many as the padded columns and windows touch.
     work: Vec<f64>,
@@ -293,6 +326,7 @@ impl BandLu {
             backward: Vec::with_capacity(n),
             work: vec![0.0; front + n + padded(kl) + LANES + 1],
             front,
+            runs: band.runs(),
             band,
         }
     }
@@ -468,12 +502,16 @@ impl BandLu {
     }
 
     /// Solves `A x = b` in place on the last factorisation (`rhs` holds `b`
-    /// in the pattern's ordering on entry, `x` on exit).
-    pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
+    /// in the pattern's ordering on entry, `x` on exit); returns whether
+    /// `x` is finite (checked while it is written back).
+    pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> bool {
         let o = self.front;
         let b = &mut self.work;
-        for ((x, &old), d) in b[o..].iter_mut().zip(&self.band.order).zip(&self.scale) {
-            *x = rhs[old] * d;
+        for &(new, old, len) in &self.runs {
+            let (x, d) = (&mut b[o + new..o + new + len], &self.scale[new..new + len]);
+            for ((x, r), d) in x.iter_mut().zip(&rhs[old..old + len]).zip(d) {
+                *x = r * d;
+            }
         }
         // L: interchanges and eliminations, column by column; runs of
         // columns without interchange and with one window of multipliers
@@ -546,9 +584,16 @@ impl BandLu {
                 }
             }
         }
-        for ((x, &old), d) in b[o..].iter().zip(&self.band.order).zip(&self.scale) {
-            rhs[old] = *x * d;
+        // Zero unless an entry is infinite or NaN.
+        let mut poison = 0.0;
+        for &(new, old, len) in &self.runs {
+            let (x, d) = (&b[o + new..o + new + len], &self.scale[new..new + len]);
+            for ((r, x), d) in rhs[old..old + len].iter_mut().zip(x).zip(d) {
+                *r = x * d;
+                poison += *r * 0.0;
+            }
         }
+        poison == 0.0
     }
 }
 
@@ -613,6 +658,49 @@ mod tests {
         let mut seen = band.order.clone();
         seen.sort_unstable();
         assert_eq!(seen, (0..100).collect::<Vec<_>>());
+    }
+
+    /// A beam's pattern as the model numbers it: `nodes` blocks of four
+    /// coordinates, neighbours coupled, and four multipliers at the end
+    /// that clamp the first block.
+    fn clamped_beam(nodes: usize) -> Pattern {
+        let nq = 4 * nodes;
+        let mut entries = Vec::new();
+        for e in 0..nodes - 1 {
+            for i in 4 * e..4 * e + 8 {
+                for j in 4 * e..4 * e + 8 {
+                    entries.push((i, j));
+                }
+            }
+        }
+        for r in 0..4 {
+            entries.push((nq + r, r));
+            entries.push((r, nq + r));
+        }
+        Pattern::new(nq + 4, entries)
+    }
+
+    #[test]
+    fn a_beam_keeps_its_nodes_in_ascending_runs() {
+        let p = clamped_beam(50);
+        let band = Band::of(&p);
+        assert_eq!((band.kl, band.ku), (7, 7), "{band:?}");
+        // RCM numbers the nodes from the free end; its reversal keeps the
+        // model's order: the clamped node's coordinates and multipliers one
+        // by one, then all the other nodes in one run.
+        let runs = band.runs();
+        assert!(runs.iter().any(|r| r.2 == 4 * 49), "{runs:?}");
+        let mut seen = band.order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..p.n()).collect::<Vec<_>>());
+        // The runs cover the ordering exactly.
+        let mut covered = vec![usize::MAX; p.n()];
+        for &(new, old, len) in &runs {
+            for k in 0..len {
+                covered[new + k] = old + k;
+            }
+        }
+        assert_eq!(covered, band.order);
     }
 
     #[test]
@@ -714,7 +802,9 @@ mod tests {
                 _ => noise(k),
             };
         }
-        let mut lu = BandLu::new(&p, Band::of(&p));
+        // In the natural order (RCM would place the middle multiplier after
+        // its neighbour, where it needs no interchange).
+        let mut lu = BandLu::new(&p, Band::with_order(&p, (0..n).collect()));
         lu.factor(&vals).unwrap();
         let windows = |s: &[Segment]| {
             s.iter()

@@ -239,10 +239,13 @@ fn nan_in_work_does_not_poison_next_solve() {
     let mut lu = BandLu::new(&p, Band::of(&p));
     lu.factor(&vals).unwrap();
     let mut x = vec![f64::INFINITY; n];
-    lu.solve_in_place(&mut x);
+    assert!(
+        !lu.solve_in_place(&mut x),
+        "an infinite solution is reported"
+    );
     let b = vec![1.0; n];
     let mut x = b.clone();
-    lu.solve_in_place(&mut x);
+    assert!(lu.solve_in_place(&mut x));
     let mut y = vec![0.0; n];
     p.mul_add(&vals, &x, &mut y);
     for (k, yk) in y.iter().enumerate() {

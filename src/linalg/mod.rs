@@ -230,11 +230,11 @@ impl Lu {
     /// Before a successful [`Lu::factor`].
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LuFailure> {
         assert!(self.factored, "solve before a successful factor");
-        match &mut self.backend {
+        let finite = match &mut self.backend {
             Backend::Band(lu) => lu.solve_in_place(rhs),
             Backend::Sparse(lu) => lu.solve_in_place(rhs),
-        }
-        if all_finite(rhs) {
+        };
+        if finite {
             Ok(())
         } else {
             Err(LuFailure::Singular)

@@ -55,12 +55,13 @@ impl SparseLu {
     }
 
     /// Solves `A x = b` in place on the last factorisation (`rhs` holds
-    /// `b` on entry, `x` on exit).
-    pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
+    /// `b` on entry, `x` on exit); returns whether `x` is finite.
+    pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> bool {
         let n = rhs.len();
         let lu = lu::LuRef::new_unchecked(&self.symbolic, &self.numeric);
         let stack = MemStack::new(&mut self.scratch);
         let b = MatMut::from_column_major_slice_mut(rhs, n, 1);
         lu.solve_in_place_with_conj(Conj::No, b, Par::Seq, stack);
+        super::all_finite(rhs)
     }
 }
