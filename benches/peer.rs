@@ -1,10 +1,11 @@
 //! flexmb's side of the peer comparison with Exudyn 1.13.6
 //! (benches/exudyn/, see its README): the paper's cantilever and pendulum,
-//! n = 30 and 120, h = 1e-3 s, 2 s, each run's error against its own code's
-//! converged reference (flexmb: trapezoidal Newmark, n = 120, h = 1.25e-4 s,
-//! its own error estimated against n = 240, h = 6.25e-5 s), and against its
-//! own code's run of the same n at h = 1.25e-4 s: the error at the step
-//! without the mesh's, comparable between two element formulations.
+//! n = 30 and 120, h = 1e-3 s, 2 s, each run's tip error (at 1 s, at 2 s,
+//! and the largest over the history sampled every 1e-3 s) against its own
+//! code's converged reference (flexmb: trapezoidal Newmark, n = 120, h =
+//! 1.25e-4 s, its own error estimated against n = 240, h = 6.25e-5 s), and
+//! against its own code's run of the same n at h = 1.25e-4 s: the error at
+//! the step without the mesh's, comparable between two element formulations.
 //!
 //! `cargo bench --bench peer`: flexmb alone, medians of 5 runs.
 //!
@@ -77,27 +78,45 @@ fn scene(case: &str, n: usize) -> Scene {
     }
 }
 
-/// Tip at 1 s, at 2 s, and the mean tip y.
-type Tips = ([f64; 2], [f64; 2], f64);
+/// Period of the tip histories compared (s): every step of the timed runs.
+const SAMPLE: f64 = 1e-3;
+/// Samples of a 2 s history, t = 0 included.
+const SAMPLES: usize = 2001;
+
+/// Tip at 1 s, at 2 s, the mean tip y, and the tip every [`SAMPLE`] s.
+#[derive(Clone)]
+struct Tips {
+    t1: [f64; 2],
+    t2: [f64; 2],
+    mean: f64,
+    history: Vec<[f64; 2]>,
+}
 
 fn tips(run: &Run) -> Tips {
     let t = &run.trajectory;
     let tip = t.sensor("tip").expect("tip sensor");
-    let mean = tip.iter().map(|p| p[1]).sum::<f64>() / tip.len() as f64;
-    (
-        t.position_at("tip", 1.0).expect("1 s"),
-        t.position_at("tip", 2.0).expect("2 s"),
-        mean,
-    )
+    let at = |time: f64| t.position_at("tip", time).expect("inside the run");
+    Tips {
+        t1: at(1.0),
+        t2: at(2.0),
+        mean: tip.iter().map(|p| p[1]).sum::<f64>() / tip.len() as f64,
+        history: (0..SAMPLES).map(|k| at(k as f64 * SAMPLE)).collect(),
+    }
 }
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// Errors at 1 s, 2 s and in the mean y.
-fn errors(t: Tips, r: Tips) -> [f64; 3] {
-    [dist(t.0, r.0), dist(t.1, r.1), (t.2 - r.2).abs()]
+/// Errors at 1 s, 2 s, in the mean y, and the largest over the history.
+fn errors(t: &Tips, r: &Tips) -> [f64; 4] {
+    let max = t
+        .history
+        .iter()
+        .zip(&r.history)
+        .map(|(&a, &b)| dist(a, b))
+        .fold(0.0, f64::max);
+    [dist(t.t1, r.t1), dist(t.t2, r.t2), (t.mean - r.mean).abs(), max]
 }
 
 fn reference(case: &str, n: usize, h: f64) -> flexmb::Result<Tips> {
@@ -132,11 +151,19 @@ fn json_tip(v: &Value) -> [f64; 2] {
 }
 
 fn json_tips(r: &Value) -> Tips {
-    (
-        json_tip(&r["tip_t1"]),
-        json_tip(&r["tip_t2"]),
-        r["tip_mean"][1].as_f64().expect("mean y"),
-    )
+    let history: Vec<[f64; 2]> = r["tip_history"]
+        .as_array()
+        .expect("tip history")
+        .iter()
+        .map(json_tip)
+        .collect();
+    assert_eq!(history.len(), SAMPLES, "Exudyn's tip history");
+    Tips {
+        t1: json_tip(&r["tip_t1"]),
+        t2: json_tip(&r["tip_t2"]),
+        mean: r["tip_mean"][1].as_f64().expect("mean y"),
+        history,
+    }
 }
 
 /// Exudyn's timed run of `case`, `n` in `results`.
@@ -177,14 +204,14 @@ fn main() -> flexmb::Result<()> {
     for case in CASES {
         let r = reference(case, 120, REFERENCE_STEP)?;
         let f = reference(case, 240, REFERENCE_STEP / 2.0)?;
-        let [e1, e2, em] = errors(r, f);
+        let [e1, e2, em, ex] = errors(&r, &f);
         eprintln!(
-            "flexmb {case} reference: own estimated error {e1:.1e} m at 1 s, {e2:.1e} m at 2 s, {em:.1e} m in mean y"
+            "flexmb {case} reference: own estimated error {e1:.1e} m at 1 s, {e2:.1e} m at 2 s, {em:.1e} m in mean y, {ex:.1e} m over the history"
         );
-        own.insert(case, r);
+        own.insert(case, r.clone());
         for n in ELEMENTS {
             let tips = if n == 120 {
-                r
+                r.clone()
             } else {
                 reference(case, n, REFERENCE_STEP)?
             };
@@ -193,18 +220,19 @@ fn main() -> flexmb::Result<()> {
     }
     let Some(python) = python else {
         println!(
-            "| case | n | flexmb settings | tol | wall (s) | it/step | LU | err 1 s (m) | err 2 s (m) | err mean y (m) | same-mesh err 1 s / 2 s (m) |"
+            "| case | n | flexmb settings | tol | wall (s) | it/step | LU | err 1 s / 2 s / max (m) | err mean y (m) | same-mesh err 1 s / 2 s / max (m) |"
         );
-        println!("|---|---|---|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|---|");
         for case in CASES {
             for n in ELEMENTS {
                 for setting in SETTINGS {
                     for tol in TOLERANCES {
                         let run = median_run(&setting.scene(case, n, tol), 5)?;
-                        let [e1, e2, em] = errors(tips(&run), own[case]);
-                        let [s1, s2, _] = errors(tips(&run), same_mesh[&(case, n)]);
+                        let ours = tips(&run);
+                        let [e1, e2, em, ex] = errors(&ours, &own[case]);
+                        let [s1, s2, _, sx] = errors(&ours, &same_mesh[&(case, n)]);
                         println!(
-                            "| {case} | {n} | {} | {tol:.0e} | {:.4} | {:.2} | {} | {e1:.1e} | {e2:.1e} | {em:.1e} | {s1:.1e} / {s2:.1e} |",
+                            "| {case} | {n} | {} | {tol:.0e} | {:.4} | {:.2} | {} | {e1:.1e} / {e2:.1e} / {ex:.1e} | {em:.1e} | {s1:.1e} / {s2:.1e} / {sx:.1e} |",
                             setting.label(),
                             run.wall_time_s,
                             run.stats.newton_iterations as f64 / run.stats.steps as f64,
@@ -234,9 +262,10 @@ fn main() -> flexmb::Result<()> {
     for case in CASES {
         let e = &theirs["reference"][case]["ref_error_estimate"];
         eprintln!(
-            "Exudyn {case} reference: own estimated error {:.1e} m at 1 s, {:.1e} m at 2 s",
+            "Exudyn {case} reference: own estimated error {:.1e} m at 1 s, {:.1e} m at 2 s, {:.1e} m over the history",
             e["tip_t1"].as_f64().unwrap_or(f64::NAN),
-            e["tip_t2"].as_f64().unwrap_or(f64::NAN)
+            e["tip_t2"].as_f64().unwrap_or(f64::NAN),
+            e["tip_max"].as_f64().unwrap_or(f64::NAN)
         );
     }
 
@@ -274,18 +303,18 @@ fn main() -> flexmb::Result<()> {
         "h = 1e-3 s, 2 s; {rounds} rounds; walls and speed-up are medians over the rounds, the speed-up's range in brackets"
     );
     println!(
-        "| case | n | flexmb settings | Newton tol | flexmb wall (s) | it/step | LU | flexmb err 1 s / 2 s (m) | Exudyn wall (s) | it/step | Jacobians | Exudyn err 1 s / 2 s (m) | speed-up |"
+        "| case | n | flexmb settings | Newton tol | flexmb wall (s) | it/step | LU | flexmb err 1 s / 2 s / max (m) | Exudyn wall (s) | it/step | Jacobians | Exudyn err 1 s / 2 s / max (m) | speed-up |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (&(case, n, s, t), row) in &rows {
         let run = &flexmb_runs[&(case, n, s, t)];
         let peer = &exudyn_runs[&(case, n, t)];
-        let [f1, f2, _] = errors(tips(run), own[case]);
-        let [x1, x2, _] = errors(json_tips(peer), exudyn_reference[case]);
+        let [f1, f2, _, fx] = errors(&tips(run), &own[case]);
+        let [x1, x2, _, xx] = errors(&json_tips(peer), &exudyn_reference[case]);
         let lo = row.ratio.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = row.ratio.iter().copied().fold(0.0, f64::max);
         println!(
-            "| {case} | {n} | {} | {:.0e} | {:.4} | {:.2} | {} | {f1:.1e} / {f2:.1e} | {:.3} | {:.2} | {} | {x1:.1e} / {x2:.1e} | {:.1}x ({lo:.1}-{hi:.1}) |",
+            "| {case} | {n} | {} | {:.0e} | {:.4} | {:.2} | {} | {f1:.1e} / {f2:.1e} / {fx:.1e} | {:.3} | {:.2} | {} | {x1:.1e} / {x2:.1e} / {xx:.1e} | {:.1}x ({lo:.1}-{hi:.1}) |",
             SETTINGS[s].label(),
             TOLERANCES[t],
             median(row.flexmb.clone()),
@@ -302,15 +331,16 @@ fn main() -> flexmb::Result<()> {
         "Error at the step without the mesh's: each code's run against its own run of the same n at h = {REFERENCE_STEP} s"
     );
     println!(
-        "| case | n | flexmb settings | Newton tol | flexmb err 1 s / 2 s (m) | Exudyn err 1 s / 2 s (m) |"
+        "| case | n | flexmb settings | Newton tol | flexmb err 1 s / 2 s / max (m) | Exudyn err 1 s / 2 s / max (m) |"
     );
     println!("|---|---|---|---|---|---|");
     for &(case, n, s, t) in rows.keys() {
-        let [f1, f2, _] = errors(tips(&flexmb_runs[&(case, n, s, t)]), same_mesh[&(case, n)]);
+        let ours = tips(&flexmb_runs[&(case, n, s, t)]);
+        let [f1, f2, _, fx] = errors(&ours, &same_mesh[&(case, n)]);
         let theirs = &exudyn_same_mesh[&(case, n)];
-        let [x1, x2, _] = errors(json_tips(&exudyn_runs[&(case, n, t)]), *theirs);
+        let [x1, x2, _, xx] = errors(&json_tips(&exudyn_runs[&(case, n, t)]), theirs);
         println!(
-            "| {case} | {n} | {} | {:.0e} | {f1:.1e} / {f2:.1e} | {x1:.1e} / {x2:.1e} |",
+            "| {case} | {n} | {} | {:.0e} | {f1:.1e} / {f2:.1e} / {fx:.1e} | {x1:.1e} / {x2:.1e} / {xx:.1e} |",
             SETTINGS[s].label(),
             TOLERANCES[t],
         );

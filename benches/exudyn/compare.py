@@ -213,6 +213,9 @@ def run_dynamic(case, n, h, t_end=T_END, exudyn_default_newton=False, integrator
         out["tip_t1"] = at(1.0)
         out["tip_t2"] = at(2.0)
     out["tip_final"] = [float(data[-1, 1]), float(data[-1, 2])]
+    if t_end >= 2.0 - 1e-12:
+        # The tip every SAMPLE s from 0 to 2 s, for the largest error over the history.
+        out["tip_history"] = [at(k * SAMPLE) for k in range(int(round(2.0 / SAMPLE)) + 1)]
     # mean over all samples in [0, t_end] including t = 0 (flexmb's definition)
     out["tip_mean"] = [float(data[:, 1].mean()), float(data[:, 2].mean())]
     return out
@@ -257,6 +260,17 @@ def dist(a, b):
     return math.hypot(a[0] - b[0], a[1] - b[1])
 
 
+def errors(run, against):
+    """Tip errors of `run` against `against`: at 1 s, at 2 s, in the mean y, and the
+    largest over the history (every SAMPLE s)."""
+    return {
+        "tip_t1": dist(run["tip_t1"], against["tip_t1"]),
+        "tip_t2": dist(run["tip_t2"], against["tip_t2"]),
+        "mean_y": abs(run["tip_mean"][1] - against["tip_mean"][1]),
+        "tip_max": max(dist(a, b) for a, b in zip(run["tip_history"], against["tip_history"])),
+    }
+
+
 def main():
     t_script = time.perf_counter()
     print(f"Exudyn {exu.__version__} ({exu._compiledModuleName}), Python {platform.python_version()}, "
@@ -296,11 +310,7 @@ def main():
             if ARGS.ref == "full":
                 chk = run_dynamic(case, CHK_N, CHK_H, integrator="genalpha")
                 entry["refined"] = chk
-                entry["ref_error_estimate"] = {
-                    "tip_t1": dist(ref["tip_t1"], chk["tip_t1"]),
-                    "tip_t2": dist(ref["tip_t2"], chk["tip_t2"]),
-                    "mean_y": abs(ref["tip_mean"][1] - chk["tip_mean"][1]),
-                }
+                entry["ref_error_estimate"] = errors(ref, chk)
                 print(f"  {case:10s} refined   n = {CHK_N}, h = {CHK_H}: {chk['wall_solve_s']:.1f} s", flush=True)
             # Same-mesh references (each timed n at the reference step): the
             # timed runs' error at their step without the mesh's.
@@ -311,11 +321,7 @@ def main():
             for r in results["timed"]:
                 if r["case"] == case:
                     for key, against in (("error_vs_ref", ref), ("error_vs_same_mesh", same[r["n"]])):
-                        r[key] = {
-                            "tip_t1": dist(r["tip_t1"], against["tip_t1"]),
-                            "tip_t2": dist(r["tip_t2"], against["tip_t2"]),
-                            "mean_y": abs(r["tip_mean"][1] - against["tip_mean"][1]),
-                        }
+                        r[key] = errors(r, against)
 
     # ---------------------------------------------------------------- table
     print()
@@ -326,7 +332,7 @@ def main():
           + f"median of {ARGS.repeats} (solve only)")
     hdr = (f"{'case':10s} {'n':>4s} {'wall[s]':>8s} {'exuT[s]':>8s} {'Nit':>6s} {'it/st':>5s} {'jac':>5s} "
            f"{'tip(1s) x':>10s} {'tip(1s) y':>11s} {'tip(2s) x':>10s} {'tip(2s) y':>11s} "
-           f"{'mean y':>11s} {'err1':>8s} {'err2':>8s} {'errMean':>8s}")
+           f"{'mean y':>11s} {'err1':>8s} {'err2':>8s} {'errMax':>8s} {'errMean':>8s}")
     print(hdr)
     print("-" * len(hdr))
 
@@ -338,7 +344,7 @@ def main():
         print(f"{(label or r['case']):10s} {r['n']:4d} {r['wall_solve_s']:8.3f} {r['exudyn_timer_total_s']:8.3f} "
               f"{r['newton_iterations']:6d} {r['iterations_per_step']:5.2f} {r['jacobians']:5d} "
               f"{r['tip_t1'][0]:10.6f} {r['tip_t1'][1]:11.4e} {r['tip_t2'][0]:10.6f} {r['tip_t2'][1]:11.4e} "
-              f"{mean_y} {ef('tip_t1')} {ef('tip_t2')} {em}")
+              f"{mean_y} {ef('tip_t1')} {ef('tip_t2')} {ef('tip_max')} {em}")
 
     for r in results["timed"]:
         row(r)
@@ -348,7 +354,8 @@ def main():
             row(entry["refined"], label=f"{case[:4]} fine")
             ee = entry["ref_error_estimate"]
             print(f"  {case}: reference (n = {REF_N}, h = {REF_H}) vs refined (n = {CHK_N}, h = {CHK_H}): "
-                  f"|d tip(1s)| = {ee['tip_t1']:.1e} m, |d tip(2s)| = {ee['tip_t2']:.1e} m"
+                  f"|d tip(1s)| = {ee['tip_t1']:.1e} m, |d tip(2s)| = {ee['tip_t2']:.1e} m, "
+                  f"max |d tip| = {ee['tip_max']:.1e} m"
                   + (f", |d mean y| = {ee['mean_y']:.1e} m" if case == "cantilever" else ""))
     print("wall = perf_counter around exu.SolveDynamic (includes the Python wrapper and solver "
           "initialisation); exuT = Exudyn's own solver timer (timer.total); err = |tip - ref| (m)")
