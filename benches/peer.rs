@@ -116,7 +116,12 @@ fn errors(t: &Tips, r: &Tips) -> [f64; 4] {
         .zip(&r.history)
         .map(|(&a, &b)| dist(a, b))
         .fold(0.0, f64::max);
-    [dist(t.t1, r.t1), dist(t.t2, r.t2), (t.mean - r.mean).abs(), max]
+    [
+        dist(t.t1, r.t1),
+        dist(t.t2, r.t2),
+        (t.mean - r.mean).abs(),
+        max,
+    ]
 }
 
 fn reference(case: &str, n: usize, h: f64) -> flexmb::Result<Tips> {

@@ -44,8 +44,8 @@ pub enum JacobianPolicy {
 }
 
 /// What a refresh of the iteration matrix (assembly and LU) costs, in
-/// Newton iterations (residual and solve): 9.2-11.2 on the paper's beams
-/// from n = 30 to 10 000, `cargo bench --bench linear_solver`.
+/// Newton iterations (residual and solve): 8.7-11.2 on the paper's beams
+/// from n = 30 to 10 000 in two runs of `cargo bench --bench linear_solver`.
 pub const REFRESH_COST: f64 = 9.5;
 
 /// A contraction rate above which the next iteration refreshes the matrix,
