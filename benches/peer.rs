@@ -213,7 +213,6 @@ fn main() -> flexmb::Result<()> {
         eprintln!(
             "flexmb {case} reference: own estimated error {e1:.1e} m at 1 s, {e2:.1e} m at 2 s, {em:.1e} m in mean y, {ex:.1e} m over the history"
         );
-        own.insert(case, r.clone());
         for n in ELEMENTS {
             let tips = if n == 120 {
                 r.clone()
@@ -222,6 +221,7 @@ fn main() -> flexmb::Result<()> {
             };
             same_mesh.insert((case, n), tips);
         }
+        own.insert(case, r);
     }
     let Some(python) = python else {
         println!(

@@ -146,16 +146,17 @@ fn generalized_alpha_is_second_order_on_the_constrained_pendulum() {
 fn modified_newton_keeps_a_good_matrix_and_renews_a_stale_one() {
     use flexmb::integrator::{JacobianPolicy, REFRESH_COST};
     // The steel cantilever at tol 1e-8 converges in one or two iterations
-    // a step all along: 3 LUs in 2000 steps (measured), where a rule that
-    // counted its two-iteration steps as staleness took 41.
+    // a step all along: 3 LUs in 2000 steps at n = 10 (measured, the
+    // initial acceleration's included), where a rule that counted its
+    // two-iteration steps as staleness took 41 at n = 120.
     let mut s = samples::cantilever(10);
     s.solver.tolerance = 1e-8;
     let run = simulation::run(&s).unwrap();
     assert!(run.stats.factorizations <= 5, "{:?}", run.stats);
-    // The swinging pendulum's matrix goes stale within tens of steps:
-    // iterations + REFRESH_COST LUs per step measured 4.11 (3.52, 124 LUs),
-    // against 4.65 (4.39, 54 LUs) when refreshing only at a contraction
-    // rate of 0.3.
+    // The swinging n = 10 pendulum's matrix goes stale within tens of
+    // steps: iterations + REFRESH_COST LUs per step measured 4.11 (3.52,
+    // 124 LUs), against 4.65 (4.39, 54 LUs) when refreshing only at a
+    // contraction rate of 0.3.
     let reuse = simulation::run(&samples::pendulum(10)).unwrap();
     let stats = reuse.stats;
     let cost = (stats.newton_iterations as f64 + REFRESH_COST * stats.factorizations as f64)

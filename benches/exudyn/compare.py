@@ -190,7 +190,9 @@ def run_dynamic(case, n, h, t_end=T_END, exudyn_default_newton=False, integrator
     t = data[:, 0]
 
     def at(tq):
-        k = int(np.argmin(np.abs(t - tq)))
+        k = int(np.searchsorted(t, tq))
+        if k == len(t) or (k > 0 and tq - t[k - 1] < t[k] - tq):
+            k -= 1
         if abs(t[k] - tq) > 1e-9:
             raise RuntimeError(f"no tip sample at t = {tq} (nearest {t[k]})")
         return [float(data[k, 1]), float(data[k, 2])]
@@ -212,10 +214,9 @@ def run_dynamic(case, n, h, t_end=T_END, exudyn_default_newton=False, integrator
     if t_end >= 2.0 - 1e-12:
         out["tip_t1"] = at(1.0)
         out["tip_t2"] = at(2.0)
-    out["tip_final"] = [float(data[-1, 1]), float(data[-1, 2])]
-    if t_end >= 2.0 - 1e-12:
         # The tip every SAMPLE s from 0 to 2 s, for the largest error over the history.
         out["tip_history"] = [at(k * SAMPLE) for k in range(int(round(2.0 / SAMPLE)) + 1)]
+    out["tip_final"] = [float(data[-1, 1]), float(data[-1, 2])]
     # mean over all samples in [0, t_end] including t = 0 (flexmb's definition)
     out["tip_mean"] = [float(data[:, 1].mean()), float(data[:, 2].mean())]
     return out

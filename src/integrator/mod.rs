@@ -15,7 +15,9 @@ mod newton;
 mod statics;
 
 pub use newmark::{Coefficients, Method, State, integrate};
-pub use newton::{JacobianPolicy, Newton, NewtonOptions, REFRESH_COST, Stats, THETA_REFRESH};
+pub use newton::{
+    EVIDENCE_ITERATIONS, JacobianPolicy, Newton, NewtonOptions, REFRESH_COST, Stats, THETA_REFRESH,
+};
 pub use newton::{Projection, consistent_initial_state};
 pub use statics::solve_static;
 

@@ -35,10 +35,11 @@ pub enum JacobianPolicy {
     Full,
     /// Modified Newton: keep the factorisation across iterations and steps;
     /// refresh within a step when the observed contraction rate exceeds
-    /// [`THETA_REFRESH`] (0.5), and before a step when the last one cost
-    /// more iterations than the average since the last refresh, the
-    /// refresh's [`REFRESH_COST`] included; when a solve fails, redo it from
-    /// the predictor with full Newton.
+    /// [`THETA_REFRESH`] (0.5), and before a step when the last one needed
+    /// at least [`EVIDENCE_ITERATIONS`] (3) iterations and more than the
+    /// average since the last refresh, the refresh's [`REFRESH_COST`]
+    /// included; when a solve fails, redo it from the predictor with full
+    /// Newton.
     #[default]
     Reuse,
 }
@@ -46,47 +47,52 @@ pub enum JacobianPolicy {
 /// What a refresh of the iteration matrix (assembly and LU) costs, in
 /// Newton iterations (residual and solve): 8.7-11.2 on the paper's beams
 /// from n = 30 to 10 000 in two runs of `cargo bench --bench linear_solver`.
-pub const REFRESH_COST: f64 = 9.5;
-
-/// A contraction rate above which the next iteration refreshes the matrix,
-/// within a step: from there on each iteration removes less than half of
-/// the error.
 ///
-/// Between steps modified Newton refreshes by the cost of the steps since
-/// the last refresh (the replacement rule of renewal theory): a cycle of
-/// `k` steps that took `I` iterations after a refresh has cost
-/// `(REFRESH_COST + I) / k` per step; when the step just taken needed more
-/// iterations than that average, keeping the matrix costs more than
-/// renewing it, and the next step refreshes. A matrix that stays good is
-/// then kept however long, one that goes stale slowly is renewed before
-/// it costs a refresh's worth.
+/// Between steps modified Newton renews its matrix by this cost (the
+/// replacement rule of renewal theory): a cycle of `k` solves that took
+/// `I` iterations since a refresh has cost `(REFRESH_COST + I) / k` per
+/// solve; when the solve just done needed more iterations than that
+/// average, keeping the matrix costs more than renewing it, and the next
+/// solve refreshes. A matrix that stays good is then kept however long,
+/// one that goes stale slowly is renewed before it costs a refresh's
+/// worth. A solve that refreshed its matrix itself is not evidence (its
+/// matrix is fresh), nor is one that converged in fewer than
+/// [`EVIDENCE_ITERATIONS`].
 ///
 /// Counted as iterations + 9.5 refreshes per step over 2 s at h = 1e-3 s
 /// (wall times on this shared machine vary more than the differences),
-/// this rule with 0.5 within a step against the former one (refresh
-/// whenever the rate exceeds 0.3, nothing between steps); iterations per
-/// step and LUs:
+/// this rule with [`THETA_REFRESH`] = 0.5 within a step against the former
+/// one (refresh whenever the rate exceeds 0.3, nothing between steps);
+/// iterations per step and LUs:
 ///
 /// | case | rate 0.3 | replacement + 0.5 | cost |
 /// |---|---|---|---|
-/// | cantilever n = 30, generalized-alpha 0.9, tol 1e-10 | 3.37, 398 | 3.47, 267 | -9.8 % |
-/// | cantilever n = 120, HHT -0.053, tol 1e-10 | 2.92, 214 | 2.95, 190 | -2.0 % |
-/// | cantilever n = 120, default Newmark, tol 1e-10 | 2.07, 24 | 2.07, 27 | +0.3 % |
-/// | cantilever n = 120, default Newmark, tol 1e-8 | 1.78, 2 | 1.74, 3 | -1.9 % |
-/// | pendulum n = 10, default Newmark, tol 1e-10 | 4.39, 54 | 3.52, 124 | -11.6 % |
-/// | pendulum n = 30, generalized-alpha 0.9, tol 1e-10 | 4.78, 186 | 4.17, 223 | -7.7 % |
-/// | pendulum n = 120, default Newmark, tol 1e-10 | 3.67, 144 | 3.36, 150 | -6.3 % |
-/// | pendulum n = 120, HHT -0.053, tol 1e-8 | 2.53, 122 | 2.36, 125 | -5.0 % |
+/// | cantilever n = 30, generalized-alpha 0.9, tol 1e-10 | 3.365, 398 | 3.470, 267 | -9.8 % |
+/// | cantilever n = 120, HHT -0.053, tol 1e-10 | 2.918, 214 | 2.952, 190 | -2.0 % |
+/// | cantilever n = 120, default Newmark, tol 1e-10 | 2.074, 24 | 2.067, 27 | +0.3 % |
+/// | cantilever n = 120, default Newmark, tol 1e-8 | 1.782, 2 | 1.744, 3 | -1.9 % |
+/// | pendulum n = 10, default Newmark, tol 1e-10 | 4.391, 54 | 3.517, 124 | -11.6 % |
+/// | pendulum n = 30, generalized-alpha 0.9, tol 1e-10 | 4.782, 186 | 4.168, 223 | -7.7 % |
+/// | pendulum n = 120, default Newmark, tol 1e-10 | 3.669, 144 | 3.364, 150 | -6.3 % |
+/// | pendulum n = 120, HHT -0.053, tol 1e-8 | 2.526, 122 | 2.357, 125 | -5.0 % |
 ///
 /// Over the 36 combinations of both beams, n = 10, 30, 120, the three
 /// integrators and tolerances 1e-10 and 1e-8 the geometric mean cost is
 /// 5.3 % lower; two are higher, by 0.3 %. It changes by less than 1 % for
 /// a refresh cost taken as 7 or 12 in the rule, or a rate of 0.4 or 0.6.
-/// Only a step that needed a third iteration counts as evidence: one that
-/// converged within two was as fast as a fresh matrix would have been (a
-/// floor of mixed one- and two-iteration steps otherwise triggers
-/// refreshes that cannot help, 41 instead of 3 LUs on the cantilever at
-/// tol 1e-8).
+pub const REFRESH_COST: f64 = 9.5;
+
+/// Iterations a solve must have needed to count as evidence of a stale
+/// matrix in the replacement rule ([`REFRESH_COST`]): one that converged
+/// within two was as fast as a fresh matrix would have been, and a floor
+/// of mixed one- and two-iteration solves otherwise triggers refreshes
+/// that cannot help (41 instead of 3 LUs on the n = 120 cantilever at tol
+/// 1e-8).
+pub const EVIDENCE_ITERATIONS: usize = 3;
+
+/// A contraction rate above which the next iteration refreshes the matrix,
+/// within a step: from there on each iteration removes less than half of
+/// the error.
 pub const THETA_REFRESH: f64 = 0.5;
 /// A contraction rate at which a modified-Newton solve is abandoned.
 const THETA_DIVERGE: f64 = 0.9;
@@ -115,11 +121,38 @@ pub struct Newton {
     factored: Option<(f64, f64)>,
     /// Refresh the matrix at the next iteration.
     refresh: bool,
-    /// Since the last refresh: its cost and the iterations after it (in
-    /// iterations), and the solves completed.
-    cycle: (f64, usize),
+    /// The replacement rule's account since the last refresh.
+    cycle: Cycle,
     /// Iterations so far (all calls).
     iterations: usize,
+}
+
+/// Modified Newton's account since its last refresh (see [`REFRESH_COST`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct Cycle {
+    /// The refresh's cost plus the iterations since, in iterations.
+    cost: f64,
+    /// Solves completed since; the one that refreshed counts as the first.
+    solves: usize,
+}
+
+impl Cycle {
+    /// A cycle starting with a refresh.
+    fn renewed() -> Self {
+        Self {
+            cost: REFRESH_COST,
+            solves: 0,
+        }
+    }
+
+    /// Counts a converged solve of `iterations`; whether the next one
+    /// should refresh (the replacement rule).
+    fn close_solve(&mut self, iterations: usize) -> bool {
+        self.solves += 1;
+        self.solves > 1
+            && iterations >= EVIDENCE_ITERATIONS
+            && iterations as f64 * self.solves as f64 > self.cost
+    }
 }
 
 /// One nonlinear problem for [`Newton`]: the residual
@@ -234,7 +267,7 @@ impl Newton {
                 .collect(),
             factored: None,
             refresh: true,
-            cycle: (0.0, 0),
+            cycle: Cycle::default(),
             iterations: 0,
         })
     }
@@ -364,11 +397,7 @@ impl Newton {
         let full = self.policy == JacobianPolicy::Full;
         match self.iterate(dae, problem, q, lambda, full) {
             Ok(it) => {
-                // The replacement rule (see THETA_REFRESH): refresh when
-                // this solve cost more than the cycle's average.
-                let (cost, solves) = &mut self.cycle;
-                *solves += 1;
-                if !full && it > 2 && it as f64 * *solves as f64 > *cost {
+                if self.cycle.close_solve(it) && !full {
                     self.refresh = true;
                 }
                 Ok(it)
@@ -430,9 +459,9 @@ impl Newton {
                 let s = self.factor().map_err(|f| (it, f))?;
                 self.factored = Some((c_mass, s));
                 self.refresh = false;
-                self.cycle = (REFRESH_COST, 0);
+                self.cycle = Cycle::renewed();
             }
-            self.cycle.0 += 1.0;
+            self.cycle.cost += 1.0;
             let s = self.factored.map_or(1.0, |(_, s)| s);
             self.rhs[nq..].iter_mut().for_each(|x| *x *= s);
             self.lu

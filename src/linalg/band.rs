@@ -1,5 +1,5 @@
 //! Banded LU with threshold partial pivoting on a reverse Cuthill-McKee
-//! ordering: the solver for chain-like systems (beams, chains of bodies
+//! ordering (or its reversal, see [`Band::of`]): the solver for chain-like systems (beams, chains of bodies
 //! and joints), whose matrices have a narrow band once their unknowns are
 //! ordered along the chain.
 //!
@@ -13,8 +13,8 @@
 //! the next columns update in registers instead of storing and reloading
 //! them. Measured against faer's sparse LU on the 488-unknown band of 7 of
 //! the cantilever with n = 120 (`cargo bench --bench linear_solver`):
-//! solve 3.1 us against 6.3 us, numeric factorisation 45 us against
-//! 115 us. (An experiment, not kept, with the solve compiled for fused
+//! solve 3.2 us against 6.5 us, numeric factorisation 42 us against
+//! 125 us. (An experiment, not kept, with the solve compiled for fused
 //! multiply-adds, which halve the latency of each column's update of the
 //! next, was no faster.)
 
@@ -504,6 +504,7 @@ impl BandLu {
     /// Solves `A x = b` in place on the last factorisation (`rhs` holds `b`
     /// in the pattern's ordering on entry, `x` on exit); returns whether
     /// `x` is finite (checked while it is written back).
+    #[must_use]
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> bool {
         let o = self.front;
         let b = &mut self.work;
@@ -584,16 +585,17 @@ impl BandLu {
                 }
             }
         }
-        // Zero unless an entry is infinite or NaN.
-        let mut poison = 0.0;
+        // A logical and, not a floating-point sum: no chain of dependent
+        // additions.
+        let mut finite = true;
         for &(new, old, len) in &self.runs {
             let (x, d) = (&b[o + new..o + new + len], &self.scale[new..new + len]);
             for ((r, x), d) in rhs[old..old + len].iter_mut().zip(x).zip(d) {
                 *r = x * d;
-                poison += *r * 0.0;
+                finite &= r.is_finite();
             }
         }
-        poison == 0.0
+        finite
     }
 }
 
@@ -711,7 +713,7 @@ mod tests {
         assert!(lu.pivot.iter().enumerate().any(|(j, &q)| q != j));
         let x: Vec<f64> = (0..p.n()).map(|k| noise(1000 + k)).collect();
         let mut b = apply(&p, &vals, &x);
-        lu.solve_in_place(&mut b);
+        assert!(lu.solve_in_place(&mut b));
         for (u, v) in b.iter().zip(&x) {
             assert!((u - v).abs() < 1e-12, "{u} vs {v}");
         }
@@ -719,7 +721,7 @@ mod tests {
         let scaled: Vec<f64> = vals.iter().map(|v| 3.0 * v).collect();
         lu.factor(&scaled).unwrap();
         let mut b = apply(&p, &scaled, &x);
-        lu.solve_in_place(&mut b);
+        assert!(lu.solve_in_place(&mut b));
         for (u, v) in b.iter().zip(&x) {
             assert!((u - v).abs() < 1e-12, "{u} vs {v}");
         }
@@ -763,7 +765,7 @@ mod tests {
             .map(|k| noise(500 + k) / stiffness(k).sqrt())
             .collect();
         let mut b = apply(&p, &vals, &x);
-        lu.solve_in_place(&mut b);
+        assert!(lu.solve_in_place(&mut b));
         for (k, (u, v)) in b.iter().zip(&x).enumerate() {
             // Relative to the unknown's own scale 1/sqrt(stiffness).
             assert!(
@@ -820,7 +822,7 @@ mod tests {
         assert!(windows(&lu.backward) >= 2 && columns(&lu.backward) >= 2);
         let x: Vec<f64> = (0..n).map(|k| noise(3000 + k)).collect();
         let mut b = apply(&p, &vals, &x);
-        lu.solve_in_place(&mut b);
+        assert!(lu.solve_in_place(&mut b));
         for (k, (u, v)) in b.iter().zip(&x).enumerate() {
             assert!((u - v).abs() < 1e-12, "{k}: {u} vs {v}");
         }
@@ -837,7 +839,7 @@ mod tests {
         let mut lu = BandLu::new(&p, Band::of(&p));
         lu.factor(&vals).unwrap();
         let mut b = apply(&p, &vals, &[1.0, 2.0, 3.0, 4.0]);
-        lu.solve_in_place(&mut b);
+        assert!(lu.solve_in_place(&mut b));
         for (u, v) in b.iter().zip([1.0, 2.0, 3.0, 4.0]) {
             assert!((u - v).abs() < 1e-14);
         }

@@ -123,7 +123,7 @@ fn check(p: &Pattern, vals: &[f64], dense: &[f64], rng: &mut Rng, what: &str) ->
     let mut worst: f64 = 0.0;
     for _ in 0..2 {
         let mut x = b.clone();
-        lu.solve_in_place(&mut x);
+        assert!(lu.solve_in_place(&mut x));
         for (u, v) in x.iter().zip(&xd) {
             worst = worst.max((u - v).abs() / xn.max(1.0));
         }
@@ -303,7 +303,7 @@ fn extreme_but_well_conditioned_scalings_are_solved() {
             .collect();
         let mut b = vec![0.0; n];
         p.mul_add(&vals, &x, &mut b);
-        lu.solve_in_place(&mut b);
+        assert!(lu.solve_in_place(&mut b));
         for (u, v) in b.iter().zip(&x) {
             // Subnormal right-hand sides carry ~1e-13 relative round-off.
             assert!((u - v).abs() < 1e-12 * v.abs(), "{dense:?}: {u} vs {v}");

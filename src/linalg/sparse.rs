@@ -56,6 +56,7 @@ impl SparseLu {
 
     /// Solves `A x = b` in place on the last factorisation (`rhs` holds
     /// `b` on entry, `x` on exit); returns whether `x` is finite.
+    #[must_use]
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> bool {
         let n = rhs.len();
         let lu = lu::LuRef::new_unchecked(&self.symbolic, &self.numeric);
