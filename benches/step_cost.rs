@@ -6,14 +6,16 @@
 //! all sizes alike), the median over all runs of a size:
 //! cost per step and per element-step, Newton iterations per step, LU
 //! factorisations, and the ratio t(10 000) / t(100) (linear growth: 100),
-//! also per Newton iteration (the large mesh takes more per step).
+//! also per Newton iteration (the large mesh takes more per step), and
+//! the cost per step without the model build (ordering, analysis).
 //!
 //! `cargo bench --bench step_cost -- --memory`: one 2 s run at n = 10 000
 //! with one sensor, then the process's peak resident memory (VmHWM).
 
 use flexmb::report::median;
 use flexmb::samples;
-use flexmb::simulation;
+use flexmb::simulation::{self, Simulation};
+use std::time::Instant;
 
 const ELEMENTS: [usize; 7] = [10, 30, 100, 300, 1000, 3000, 10_000];
 
@@ -52,19 +54,26 @@ fn main() -> flexmb::Result<()> {
         "cantilever, 200 steps of 1e-3 s; {ROUNDS} rounds, each running every mesh (2000/n runs, 1..50) in turn; medians over all runs (wall time includes model build and assembly)"
     );
     println!(
-        "{:>6} {:>8} {:>12} {:>16} {:>8} {:>6} {:>6}",
-        "n", "unknowns", "us/step", "ns/element-step", "it/step", "LU", "runs"
+        "{:>6} {:>8} {:>12} {:>16} {:>8} {:>6} {:>6} {:>15}",
+        "n", "unknowns", "us/step", "ns/element-step", "it/step", "LU", "runs", "without build"
     );
     let mut samples: std::collections::BTreeMap<usize, Vec<f64>> = Default::default();
+    let mut stepping: std::collections::BTreeMap<usize, Vec<f64>> = Default::default();
     let mut counts = std::collections::BTreeMap::new();
     for _ in 0..ROUNDS {
         for n in ELEMENTS {
             let mut s = samples::cantilever(n);
             s.solver.end_time = 0.2;
             for _ in 0..repeats(n) {
-                let run = simulation::run(&s)?;
-                let us = run.wall_time_s / run.stats.steps as f64 * 1e6;
-                samples.entry(n).or_default().push(us);
+                // The model build (ordering, symbolic analysis, pattern)
+                // timed apart: `run.wall_time_s` of `Simulation::run` is the
+                // initial state's projection and the steps.
+                let start = Instant::now();
+                let run = Simulation::new(&s)?.run()?;
+                let total = start.elapsed().as_secs_f64();
+                let per = |t: f64| t / run.stats.steps as f64 * 1e6;
+                samples.entry(n).or_default().push(per(total));
+                stepping.entry(n).or_default().push(per(run.wall_time_s));
                 counts.insert(n, run.stats);
             }
         }
@@ -76,12 +85,13 @@ fn main() -> flexmb::Result<()> {
     for (&n, &us) in &per_step {
         let stats = counts[&n];
         println!(
-            "{n:>6} {:>8} {us:>12.1} {:>16.1} {:>8.2} {:>6} {:>6}",
+            "{n:>6} {:>8} {us:>12.1} {:>16.1} {:>8.2} {:>6} {:>6} {:>15.1}",
             4 * (n + 1) + 4,
             us * 1e3 / n as f64,
             stats.newton_iterations as f64 / stats.steps as f64,
             stats.factorizations,
-            samples[&n].len()
+            samples[&n].len(),
+            median(stepping[&n].clone())
         );
     }
     let fastest = |n: usize| samples[&n].iter().copied().fold(f64::INFINITY, f64::min);
@@ -94,6 +104,11 @@ fn main() -> flexmb::Result<()> {
         per_step[&10_000] / per_step[&100],
         fastest(10_000) / fastest(100),
         per_step[&10_000] / per_step[&100] * iterations(100) / iterations(10_000)
+    );
+    let without = |n: usize| median(stepping[&n].clone());
+    println!(
+        "without the model build (us/step of Simulation::run alone): t(10000) / t(100) = {:.1}",
+        without(10_000) / without(100)
     );
     Ok(())
 }
