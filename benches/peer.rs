@@ -84,6 +84,9 @@ const SAMPLE: f64 = 1e-3;
 const SAMPLES: usize = 2001;
 
 /// Tip at 1 s, at 2 s, the mean tip y, and the tip every [`SAMPLE`] s.
+/// (Not `flexmb::report`'s `history_error` and `tip_error_at`, which take
+/// trajectories: Exudyn's side arrives as JSON samples, and both codes'
+/// errors are taken by one function on one grid.)
 #[derive(Clone)]
 struct Tips {
     t1: [f64; 2],

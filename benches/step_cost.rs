@@ -82,6 +82,7 @@ fn main() -> flexmb::Result<()> {
         .iter()
         .map(|(&n, x)| (n, median(x.clone())))
         .collect();
+    let without = |n: usize| median(stepping[&n].clone());
     for (&n, &us) in &per_step {
         let stats = counts[&n];
         println!(
@@ -91,7 +92,7 @@ fn main() -> flexmb::Result<()> {
             stats.newton_iterations as f64 / stats.steps as f64,
             stats.factorizations,
             samples[&n].len(),
-            median(stepping[&n].clone())
+            without(n)
         );
     }
     let fastest = |n: usize| samples[&n].iter().copied().fold(f64::INFINITY, f64::min);
@@ -105,7 +106,6 @@ fn main() -> flexmb::Result<()> {
         fastest(10_000) / fastest(100),
         per_step[&10_000] / per_step[&100] * iterations(100) / iterations(10_000)
     );
-    let without = |n: usize| median(stepping[&n].clone());
     println!(
         "without the model build (us/step of Simulation::run alone): t(10000) / t(100) = {:.1}",
         without(10_000) / without(100)

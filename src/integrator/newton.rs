@@ -130,28 +130,30 @@ pub struct Newton {
 /// Modified Newton's account since its last refresh (see [`REFRESH_COST`]).
 #[derive(Debug, Clone, Copy, Default)]
 struct Cycle {
-    /// The refresh's cost plus the iterations since, in iterations.
-    cost: f64,
+    /// [`Newton`]'s iteration count before the refreshing iteration.
+    start: usize,
     /// Solves completed since; the one that refreshed counts as the first.
     solves: usize,
 }
 
 impl Cycle {
-    /// A cycle starting with a refresh.
-    fn renewed() -> Self {
+    /// A cycle starting with a refresh at iteration `iterations + 1`.
+    fn renewed(iterations: usize) -> Self {
         Self {
-            cost: REFRESH_COST,
+            start: iterations,
             solves: 0,
         }
     }
 
-    /// Counts a converged solve of `iterations`; whether the next one
-    /// should refresh (the replacement rule).
-    fn close_solve(&mut self, iterations: usize) -> bool {
+    /// Counts a converged solve of `iterations` (`total` so far); whether
+    /// the next one should refresh (the replacement rule): the solve cost
+    /// more than the cycle's average, the refresh included.
+    fn close_solve(&mut self, iterations: usize, total: usize) -> bool {
         self.solves += 1;
+        let cost = REFRESH_COST + (total - self.start) as f64;
         self.solves > 1
             && iterations >= EVIDENCE_ITERATIONS
-            && iterations as f64 * self.solves as f64 > self.cost
+            && iterations as f64 * self.solves as f64 > cost
     }
 }
 
@@ -397,7 +399,7 @@ impl Newton {
         let full = self.policy == JacobianPolicy::Full;
         match self.iterate(dae, problem, q, lambda, full) {
             Ok(it) => {
-                if self.cycle.close_solve(it) && !full {
+                if self.cycle.close_solve(it, self.iterations) && !full {
                     self.refresh = true;
                 }
                 Ok(it)
@@ -459,9 +461,8 @@ impl Newton {
                 let s = self.factor().map_err(|f| (it, f))?;
                 self.factored = Some((c_mass, s));
                 self.refresh = false;
-                self.cycle = Cycle::renewed();
+                self.cycle = Cycle::renewed(self.iterations - 1);
             }
-            self.cycle.cost += 1.0;
             let s = self.factored.map_or(1.0, |(_, s)| s);
             self.rhs[nq..].iter_mut().for_each(|x| *x *= s);
             self.lu

@@ -1,7 +1,7 @@
 //! Banded LU with threshold partial pivoting on a reverse Cuthill-McKee
-//! ordering (or its reversal, see [`Band::of`]): the solver for chain-like systems (beams, chains of bodies
-//! and joints), whose matrices have a narrow band once their unknowns are
-//! ordered along the chain.
+//! ordering (or its reversal, see [`Band::of`]): the solver for chain-like
+//! systems (beams, chains of bodies and joints), whose matrices have a
+//! narrow band once their unknowns are ordered along the chain.
 //!
 //! With `P A P^T` of lower bandwidth `kl` and upper bandwidth `ku`, the
 //! factorisation `P_r D P A P^T D = L U` (`D` a symmetric equilibration,
