@@ -7,11 +7,18 @@
 //! cost per step and per element-step, Newton iterations per step, LU
 //! factorisations, and the ratio t(10 000) / t(100) (linear growth: 100),
 //! also per Newton iteration (the large mesh takes more per step), and
-//! the cost per step without the model build (ordering, analysis).
+//! the cost per step without the model build (ordering, analysis), and
+//! the iterations per step of one full-Newton run of each mesh (which
+//! separates a stale matrix's extra iterations from the linear solve's
+//! round-off: see the README).
+//!
+//! `cargo bench --bench step_cost -- --tolerance 1e-8`: the same at another
+//! Newton tolerance (default the scene's, 1e-10).
 //!
 //! `cargo bench --bench step_cost -- --memory`: one 2 s run at n = 10 000
 //! with one sensor, then the process's peak resident memory (VmHWM).
 
+use flexmb::integrator::JacobianPolicy;
 use flexmb::report::median;
 use flexmb::samples;
 use flexmb::simulation::{self, Simulation};
@@ -45,25 +52,52 @@ fn repeats(n: usize) -> usize {
     (2000 / n).clamp(1, 50)
 }
 
+/// The timed scene: the cantilever of `n` elements for 0.2 s, at Newton
+/// tolerance `tolerance`.
+fn scene(n: usize, tolerance: f64) -> flexmb::Scene {
+    let mut s = samples::cantilever(n);
+    s.solver.end_time = 0.2;
+    s.solver.tolerance = tolerance;
+    s
+}
+
 fn main() -> flexmb::Result<()> {
-    if std::env::args().any(|a| a == "--memory") {
+    let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--memory") {
         return memory();
     }
+    let tolerance = match args.iter().position(|a| a == "--tolerance") {
+        Some(k) => match args.get(k + 1).and_then(|x| x.parse::<f64>().ok()) {
+            Some(t) if t > 0.0 => t,
+            _ => {
+                eprintln!("step_cost: --tolerance needs a positive number, as in --tolerance 1e-8");
+                std::process::exit(2);
+            }
+        },
+        None => samples::cantilever(1).solver.tolerance,
+    };
     const ROUNDS: usize = 5;
     println!(
-        "cantilever, 200 steps of 1e-3 s; {ROUNDS} rounds, each running every mesh (2000/n runs, 1..50) in turn; medians over all runs (wall time includes model build and assembly)"
+        "cantilever, 200 steps of 1e-3 s, Newton tolerance {tolerance:e}; {ROUNDS} rounds, each running every mesh (2000/n runs, 1..50) in turn; medians over all runs (wall time includes model build and assembly)"
     );
     println!(
-        "{:>6} {:>8} {:>12} {:>16} {:>8} {:>6} {:>6} {:>15}",
-        "n", "unknowns", "us/step", "ns/element-step", "it/step", "LU", "runs", "without build"
+        "{:>6} {:>8} {:>12} {:>16} {:>8} {:>6} {:>6} {:>15} {:>13}",
+        "n",
+        "unknowns",
+        "us/step",
+        "ns/element-step",
+        "it/step",
+        "LU",
+        "runs",
+        "without build",
+        "full it/step"
     );
     let mut samples: std::collections::BTreeMap<usize, Vec<f64>> = Default::default();
     let mut stepping: std::collections::BTreeMap<usize, Vec<f64>> = Default::default();
     let mut counts = std::collections::BTreeMap::new();
     for _ in 0..ROUNDS {
         for n in ELEMENTS {
-            let mut s = samples::cantilever(n);
-            s.solver.end_time = 0.2;
+            let s = scene(n, tolerance);
             for _ in 0..repeats(n) {
                 // The model build (ordering, symbolic analysis, pattern)
                 // timed apart: `run.wall_time_s` of `Simulation::run` is the
@@ -83,23 +117,24 @@ fn main() -> flexmb::Result<()> {
         .map(|(&n, x)| (n, median(x.clone())))
         .collect();
     let without = |n: usize| median(stepping[&n].clone());
+    let per = |s: flexmb::integrator::Stats| s.newton_iterations as f64 / s.steps as f64;
     for (&n, &us) in &per_step {
         let stats = counts[&n];
+        let mut s = scene(n, tolerance);
+        s.solver.jacobian = JacobianPolicy::Full;
+        let full = per(simulation::run(&s)?.stats);
         println!(
-            "{n:>6} {:>8} {us:>12.1} {:>16.1} {:>8.2} {:>6} {:>6} {:>15.1}",
+            "{n:>6} {:>8} {us:>12.1} {:>16.1} {:>8.2} {:>6} {:>6} {:>15.1} {full:>13.2}",
             4 * (n + 1) + 4,
             us * 1e3 / n as f64,
-            stats.newton_iterations as f64 / stats.steps as f64,
+            per(stats),
             stats.factorizations,
             samples[&n].len(),
             without(n)
         );
     }
     let fastest = |n: usize| samples[&n].iter().copied().fold(f64::INFINITY, f64::min);
-    let iterations = |n: usize| {
-        let s = counts[&n];
-        s.newton_iterations as f64 / s.steps as f64
-    };
+    let iterations = |n: usize| per(counts[&n]);
     println!(
         "t(10000) / t(100) = {:.1} of the medians, {:.1} of the fastest runs (linear growth: 100); per Newton iteration {:.1}",
         per_step[&10_000] / per_step[&100],
