@@ -362,9 +362,8 @@ impl BandLu {
             let first = j.saturating_sub(ku);
             let column = &self.ab[j * ld + kv + first - j..j * ld + kv + 1 + kl.min(n - 1 - j)];
             for (m, x) in row_max[first..].iter_mut().zip(column) {
-                if x.abs() > *m {
-                    *m = x.abs();
-                }
+                // A select, not a conditional store: branch-free.
+                *m = if x.abs() > *m { x.abs() } else { *m };
             }
         }
         let ab = &mut self.ab;
