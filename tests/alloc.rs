@@ -3,7 +3,7 @@
 //! fallback, HHT and Newmark, position and energy sensors recording).
 
 use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use flexmb::integrator::JacobianPolicy;
 use flexmb::scene::{EnergyKind, GeneralizedAlphaDef, HhtDef, ScalesDef, Scene, SensorDef};
@@ -11,18 +11,30 @@ use flexmb::{samples, simulation};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// This thread's allocations. Per thread, not per process: the test
+    /// harness's own thread allocates while a test runs (a process-wide
+    /// count once gave the first scene 1308 allocations for 0.5 s and
+    /// 1304 for 1 s). A `const` cell without a destructor: reading it
+    /// never allocates.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: nothing to count once a thread's locals are gone.
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { SystemAlloc.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { SystemAlloc.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { SystemAlloc.realloc(ptr, layout, new_size) }
     }
 }
@@ -32,9 +44,9 @@ static GLOBAL: Counting = Counting;
 
 /// Heap allocations of one whole `simulation::run` of `scene`.
 fn allocations(scene: &Scene) -> usize {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = ALLOCATIONS.get();
     let run = simulation::run(scene).unwrap();
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = ALLOCATIONS.get();
     assert!(run.stats.steps > 0);
     after - before
 }
