@@ -43,14 +43,21 @@ pub enum Error {
         /// What is constrained twice.
         message: String,
     },
-    /// Newton's iteration did not converge within its iteration budget.
+    /// Newton's iteration did not converge within its iteration budget
+    /// (the last run of it: full Newton after a failed modified one).
     NewtonFailed {
         /// Where.
         at: At,
         /// Iterations done.
         iterations: usize,
+        /// First weighted increment norm of that run (dimensionless,
+        /// relative to the model length): with `increment` it tells a
+        /// diverging iteration from a stalling one.
+        first_increment: f64,
         /// Last weighted increment norm (dimensionless, relative to the model length).
         increment: f64,
+        /// The tolerance it was to fall below.
+        tolerance: f64,
     },
     /// The iteration matrix could not be factorised.
     Singular {
@@ -118,7 +125,11 @@ impl Error {
             Error::InvalidScene { .. } => "fix the value named above",
             Error::OverConstrained { .. } => "remove the redundant joint",
             Error::NewtonFailed { .. } => {
-                "reduce the step, add numerical damping (gamma > 1/2), or refine the mesh"
+                "reduce the step or add numerical damping (gamma > 1/2); if the increments fell \
+                 steadily but too slowly on a beam of thousands of elements, the linear solves' \
+                 round-off is the floor (it grows as elements^4 x step^2: 2e-3 per iteration \
+                 for the paper's steel cantilever at 10 000 elements and 1e-3 s), so also take \
+                 fewer elements or a looser solver.tolerance"
             }
             Error::Singular { .. } => {
                 "check that no joint repeats another and that every coordinate has mass or stiffness"
@@ -152,11 +163,14 @@ impl fmt::Display for Error {
             Error::NewtonFailed {
                 at,
                 iterations,
+                first_increment,
                 increment,
+                tolerance,
             } => write!(
                 f,
-                "Newton did not converge at {at}: {iterations} iterations, \
-                 last relative increment {increment:.3e}"
+                "Newton did not converge at {at}: in {iterations} iterations its relative \
+                 increment went from {first_increment:.3e} to {increment:.3e}, not below the \
+                 tolerance {tolerance:.1e}"
             ),
             Error::Singular { at, reason } => {
                 write!(f, "singular iteration matrix at {at}: {reason}")

@@ -91,6 +91,42 @@ fn large_step_on_the_steel_cantilever_runs() {
 }
 
 #[test]
+fn far_too_large_a_step_on_a_fine_mesh_stops_with_newtons_increments() {
+    // h = 0.1 s on 300 elements: the first step's predictor is metres off
+    // and full Newton shrinks its increment from 2.8 to 5.6e-2 (relative
+    // to L) in its 25 iterations (30 elements converge in 18). Expected:
+    // Newton's error at step 1 naming both increments and the tolerance,
+    // so that a user sees a stalling rather than a diverging iteration.
+    let mut s = samples::cantilever(300);
+    s.solver.step = 0.1;
+    s.solver.end_time = 0.1;
+    let e = simulation::run(&s).unwrap_err();
+    let Error::NewtonFailed {
+        at,
+        iterations,
+        first_increment,
+        increment,
+        tolerance,
+    } = &e
+    else {
+        panic!("expected Newton's failure, got {e:?}");
+    };
+    let (first_increment, increment, tolerance) = (*first_increment, *increment, *tolerance);
+    assert_eq!((at.step, *iterations), (1, s.solver.max_iterations));
+    assert_eq!(tolerance, s.solver.tolerance);
+    assert!(
+        first_increment > 1.0 && increment < 0.1 && increment > 1e3 * tolerance,
+        "{first_increment} -> {increment}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains(&format!("from {first_increment:.3e} to {increment:.3e}")),
+        "{text}"
+    );
+    assert!(e.hint().contains("reduce the step"), "{}", e.hint());
+}
+
+#[test]
 fn very_soft_pendulum_stops_with_a_strain_error() {
     // E = 1.93e4 Pa: the rod's own weight would stretch it several times
     // its length (rho g L / E = 4). Expected: a clear strain-limit error

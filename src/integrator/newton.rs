@@ -173,7 +173,14 @@ pub(crate) struct Problem<'a> {
 /// Outcome of one Newton solve that did not succeed.
 #[derive(Debug)]
 pub(crate) enum Failure {
-    NotConverged { iterations: usize, increment: f64 },
+    /// The weighted increments of the run's first and last iteration,
+    /// and the tolerance.
+    NotConverged {
+        iterations: usize,
+        first: f64,
+        last: f64,
+        tolerance: f64,
+    },
     Singular,
     NonFinite(&'static str),
 }
@@ -184,11 +191,15 @@ impl Failure {
         match self {
             Failure::NotConverged {
                 iterations,
-                increment,
+                first,
+                last,
+                tolerance,
             } => Error::NewtonFailed {
                 at,
                 iterations,
-                increment,
+                first_increment: first,
+                increment: last,
+                tolerance,
             },
             Failure::Singular => Error::Singular {
                 at,
@@ -439,6 +450,7 @@ impl Newton {
         let nq = dae.n_q();
         let mut increment = f64::INFINITY;
         let mut previous = f64::NAN;
+        let mut first = f64::NAN;
         for it in 1..=self.max_iterations {
             self.iterations += 1;
             for ((a, &qi), &qt) in self.a.iter_mut().zip(q.iter()).zip(q_tilde) {
@@ -487,6 +499,9 @@ impl Newton {
             if increment <= self.tolerance {
                 return Ok(it);
             }
+            if it == 1 {
+                first = increment;
+            }
             if it > 1 {
                 // Contraction rate of this solve. It decides when to refresh,
                 // not when to stop: a rate measured on the first increments
@@ -495,13 +510,7 @@ impl Newton {
                 // errors that accumulate over steps far above the tolerance.
                 let theta = increment / previous;
                 if theta >= THETA_DIVERGE && !full {
-                    return Err((
-                        it,
-                        Failure::NotConverged {
-                            iterations: it,
-                            increment,
-                        },
-                    ));
+                    return Err((it, self.not_converged(it, first, increment)));
                 }
                 if theta > THETA_REFRESH {
                     self.refresh = true;
@@ -509,13 +518,19 @@ impl Newton {
             }
             previous = increment;
         }
-        Err((
-            self.max_iterations,
-            Failure::NotConverged {
-                iterations: self.max_iterations,
-                increment,
-            },
-        ))
+        let it = self.max_iterations;
+        Err((it, self.not_converged(it, first, increment)))
+    }
+
+    /// The failure of a run of `iterations` whose increments went from
+    /// `first` to `last`.
+    fn not_converged(&self, iterations: usize, first: f64, last: f64) -> Failure {
+        Failure::NotConverged {
+            iterations,
+            first,
+            last,
+            tolerance: self.tolerance,
+        }
     }
 }
 
