@@ -44,7 +44,8 @@ pub enum Error {
         message: String,
     },
     /// Newton's iteration did not converge within its iteration budget
-    /// (the last run of it: full Newton after a failed modified one).
+    /// (full Newton's run: modified Newton falls back to it, and only its
+    /// own iterations are counted here).
     NewtonFailed {
         /// Where.
         at: At,
@@ -126,10 +127,11 @@ impl Error {
             Error::OverConstrained { .. } => "remove the redundant joint",
             Error::NewtonFailed { .. } => {
                 "reduce the step or add numerical damping (gamma > 1/2); if the increments fell \
-                 steadily but too slowly on a beam of thousands of elements, the linear solves' \
-                 round-off is the floor (it grows as elements^4 x step^2: 2e-3 per iteration \
-                 for the paper's steel cantilever at 10 000 elements and 1e-3 s), so also take \
-                 fewer elements or a looser solver.tolerance"
+                 steadily but slowly on a finely meshed beam, the linear solves' round-off sets \
+                 the pace (relative error per iteration ~ elements^4 step^2 EI / (rho A L^4): \
+                 2e-3 for the paper's steel cantilever at 10 000 elements and 1e-3 s, 0.25 at \
+                 30 000, failing near 100 000), so also take fewer elements or a looser \
+                 solver.tolerance"
             }
             Error::Singular { .. } => {
                 "check that no joint repeats another and that every coordinate has mass or stiffness"
@@ -168,9 +170,9 @@ impl fmt::Display for Error {
                 tolerance,
             } => write!(
                 f,
-                "Newton did not converge at {at}: in {iterations} iterations its relative \
-                 increment went from {first_increment:.3e} to {increment:.3e}, not below the \
-                 tolerance {tolerance:.1e}"
+                "Newton did not converge at {at}: in {iterations} iterations full Newton's \
+                 relative increment went from {first_increment:.3e} to {increment:.3e}, still \
+                 above the tolerance {tolerance:.1e}"
             ),
             Error::Singular { at, reason } => {
                 write!(f, "singular iteration matrix at {at}: {reason}")

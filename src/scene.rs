@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::integrator::{JacobianPolicy, Method};
+use crate::integrator::{JacobianPolicy, Method, NewtonOptions};
 use crate::linalg::LinearSolver;
 pub use crate::model::shape::ShapeDef;
 
@@ -570,6 +570,16 @@ pub struct SolverDef {
 }
 
 impl SolverDef {
+    /// Newton's settings among these.
+    pub fn newton_options(&self) -> NewtonOptions {
+        NewtonOptions {
+            tolerance: self.tolerance,
+            max_iterations: self.max_iterations,
+            jacobian: self.jacobian,
+            linear_solver: self.linear_solver,
+        }
+    }
+
     /// The integration method these settings select.
     pub fn method(&self) -> Method {
         match (self.generalized_alpha, self.hht, self.newmark) {

@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::integrator::{self, Newton, NewtonOptions, Stats};
+use crate::integrator::{self, Newton, Stats};
 use crate::model::{Model, RowKind, SensorKind};
 use crate::output::{Recorder, RunReport, StaticReport, Trajectory};
 use crate::scaling::Scales;
@@ -134,12 +134,7 @@ impl Simulation {
                 ),
             ));
         }
-        let options = NewtonOptions {
-            tolerance: model.solver.tolerance,
-            max_iterations: model.solver.max_iterations,
-            jacobian: model.solver.jacobian,
-            linear_solver: model.solver.linear_solver,
-        };
+        let options = model.solver.newton_options();
         let system = System::new(model, scales);
         let newton = Newton::new(&system, options)?;
         Ok(Self { system, newton })

@@ -15,8 +15,10 @@ thread_local! {
     /// This thread's allocations. Per thread, not per process: the test
     /// harness's own thread allocates while a test runs (a process-wide
     /// count once gave the first scene 1308 allocations for 0.5 s and
-    /// 1304 for 1 s). A `const` cell without a destructor: reading it
-    /// never allocates.
+    /// 1304 for 1 s). A `const` cell without a destructor: on targets
+    /// with native thread-locals (Linux, macOS, Windows) reading it never
+    /// allocates. The runs are single-threaded (faer's `Par::Seq`), so the
+    /// test thread sees all their allocations.
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
 }
 

@@ -74,6 +74,30 @@ fn newton(dae: &Oscillator, tolerance: f64, policy: JacobianPolicy) -> Newton {
     Newton::new(dae, options).unwrap()
 }
 
+#[test]
+fn newton_rejects_a_zero_iteration_budget_and_a_tolerance_that_is_not_positive() {
+    // Through the library, not only a scene: a zero budget would report
+    // a failure "from NaN to inf", a NaN tolerance would never stop.
+    let dae = Oscillator::new(2.0, 78.0);
+    for (tolerance, max_iterations, field) in [
+        (1e-10, 0, "solver.max_iterations"),
+        (0.0, 10, "solver.tolerance"),
+        (f64::NAN, 10, "solver.tolerance"),
+        (f64::INFINITY, 10, "solver.tolerance"),
+    ] {
+        let options = NewtonOptions {
+            tolerance,
+            max_iterations,
+            jacobian: JacobianPolicy::Full,
+            linear_solver: LinearSolver::Auto,
+        };
+        match Newton::new(&dae, options).err() {
+            Some(flexmb::Error::InvalidScene { location, .. }) => assert_eq!(location, field),
+            other => panic!("{tolerance} / {max_iterations}: expected {field}, got {other:?}"),
+        }
+    }
+}
+
 /// |x(1) - cos(omega)| for step `h`.
 fn error_at_one(method: Method, h: f64) -> f64 {
     let mut dae = Oscillator::new(2.0, 2.0 * 39.0);

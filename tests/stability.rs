@@ -94,12 +94,16 @@ fn large_step_on_the_steel_cantilever_runs() {
 fn far_too_large_a_step_on_a_fine_mesh_stops_with_newtons_increments() {
     // h = 0.1 s on 300 elements: the first step's predictor is metres off
     // and full Newton shrinks its increment from 2.8 to 5.6e-2 (relative
-    // to L) in its 25 iterations (30 elements converge in 18). Expected:
-    // Newton's error at step 1 naming both increments and the tolerance,
-    // so that a user sees a stalling rather than a diverging iteration.
-    let mut s = samples::cantilever(300);
+    // to L) in its 25 iterations, while 30 elements converge. (A large
+    // step's nonlinearity, not round-off: that is 1e-6 per iteration
+    // here.) Expected: Newton's error at step 1 naming both increments
+    // and the tolerance, so that a user sees a stalling (falling by 50x)
+    // rather than a diverging iteration.
+    let mut s = samples::cantilever(30);
     s.solver.step = 0.1;
     s.solver.end_time = 0.1;
+    assert_eq!(simulation::run(&s).unwrap().stats.steps, 1);
+    s.bodies = samples::cantilever(300).bodies;
     let e = simulation::run(&s).unwrap_err();
     let Error::NewtonFailed {
         at,
@@ -115,14 +119,16 @@ fn far_too_large_a_step_on_a_fine_mesh_stops_with_newtons_increments() {
     assert_eq!((at.step, *iterations), (1, s.solver.max_iterations));
     assert_eq!(tolerance, s.solver.tolerance);
     assert!(
-        first_increment > 1.0 && increment < 0.1 && increment > 1e3 * tolerance,
+        first_increment > 1.0 && increment < first_increment / 10.0 && increment > 1e3 * tolerance,
         "{first_increment} -> {increment}"
     );
     let text = e.to_string();
-    assert!(
-        text.contains(&format!("from {first_increment:.3e} to {increment:.3e}")),
-        "{text}"
-    );
+    for part in [
+        format!("from {first_increment:.3e} to {increment:.3e}"),
+        format!("tolerance {tolerance:.1e}"),
+    ] {
+        assert!(text.contains(&part), "{text}");
+    }
     assert!(e.hint().contains("reduce the step"), "{}", e.hint());
 }
 

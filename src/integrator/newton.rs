@@ -233,9 +233,27 @@ pub struct NewtonOptions {
     pub linear_solver: LinearSolver,
 }
 
+impl NewtonOptions {
+    /// A finite positive tolerance and at least one iteration, or the
+    /// invalid field as a scene's `solver` names it.
+    pub fn check(&self) -> Result<(), Error> {
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return Err(Error::invalid(
+                "solver.tolerance",
+                format!("must be a finite number > 0, got {}", self.tolerance),
+            ));
+        }
+        if self.max_iterations == 0 {
+            return Err(Error::invalid("solver.max_iterations", "must be >= 1"));
+        }
+        Ok(())
+    }
+}
+
 impl Newton {
     /// Buffers and the symbolic LU analysis for `dae`.
     pub fn new(dae: &impl Dae, options: NewtonOptions) -> Result<Self, Error> {
+        options.check()?;
         let NewtonOptions {
             tolerance,
             max_iterations,

@@ -1066,7 +1066,6 @@ fn reference(r: &ReferenceDef, sensors: &[Sensor]) -> Result<()> {
 fn solver(s: &SolverDef) -> Result<SolverDef> {
     positive("solver.end_time", s.end_time)?;
     positive("solver.step", s.step)?;
-    positive("solver.tolerance", s.tolerance)?;
     positive("solver.strain_limit", s.strain_limit)?;
     let given = [
         s.newmark.is_some(),
@@ -1082,9 +1081,7 @@ fn solver(s: &SolverDef) -> Result<SolverDef> {
     s.method()
         .check()
         .map_err(|(field, message)| Error::invalid(format!("solver.{field}"), message))?;
-    if s.max_iterations == 0 {
-        return Err(Error::invalid("solver.max_iterations", "must be >= 1"));
-    }
+    s.newton_options().check()?;
     if let ScalesDef::Custom { length, force } = s.scales {
         positive("solver.scales.length", length)?;
         positive("solver.scales.force", force)?;
