@@ -2,6 +2,7 @@
 //! pendulum's small-amplitude period, a rigid link carrying a flexible beam,
 //! the non-dimensional path, and the input checks.
 
+use approx::assert_relative_eq;
 use flexmb::scene::Scene;
 use flexmb::{Error, Model, simulation};
 use serde_json::{Value, json};
@@ -127,6 +128,60 @@ fn rigid_link_carries_a_flexible_beam() {
         .map(|p| (p[0] - tip[0][0]).abs())
         .fold(0.0, f64::max);
     assert!(dx > 0.05, "{dx}");
+}
+
+/// A horizontal chain of `links` rods of length `l`, pinned end to end
+/// and to the ground at the origin.
+fn chain(links: usize, l: f64) -> Value {
+    let name = |k: usize| format!("link{k:02}");
+    let mut bodies = serde_json::Map::new();
+    let mut joints = vec![
+        json!({"type": "revolute", "body": name(0), "point": [-l / 2.0, 0.0], "ground": [0.0, 0.0]}),
+    ];
+    for k in 0..links {
+        bodies.insert(
+            name(k),
+            json!({"type": "rigid", "position": [l * (k as f64 + 0.5), 0.0],
+            "mass": 0.1, "inertia": 0.1 * l * l / 12.0}),
+        );
+        if k > 0 {
+            joints.push(
+                json!({"type": "revolute", "body": name(k), "point": [-l / 2.0, 0.0],
+                "to": {"body": name(k - 1), "point": [l / 2.0, 0.0]}}),
+            );
+        }
+    }
+    json!({"gravity": [0.0, -G], "bodies": bodies, "joints": joints,
+           "solver": {"end_time": 0.2, "step": 1e-3, "hht": {"alpha": -0.05}}})
+}
+
+#[test]
+fn the_convergence_test_measures_a_mechanism_by_its_extent() {
+    // Newton's tolerance is relative to the model's size: for a chain of
+    // rigid links, the span of their centres (4.9 m for 50 links of 0.1
+    // m), not one link's radius of gyration (0.029 m), which made the
+    // test 170 times stricter (5.64 iterations per step over 1 s against
+    // 4.20 with the span).
+    let l = 0.1;
+    let size = |v: &Value| {
+        Model::from_scene(&scene(v))
+            .unwrap()
+            .characteristic_length()
+    };
+    assert_relative_eq!(size(&chain(50, l)), 49.0 * l, max_relative = 1e-12);
+    // A lone body: its radius of gyration.
+    let lone = size(&chain(1, l));
+    assert_relative_eq!(lone, l / 12f64.sqrt(), max_relative = 1e-12);
+    // A beam: its length, along any direction.
+    let mut v = rod(0.3);
+    v["bodies"] = json!({"beam": {"type": "ancf_beam", "start": [1.0, 2.0], "end": [1.6, 2.8],
+        "elements": 4, "density": 8030.0, "youngs_modulus": 193e9, "section": {"circle": 0.02}}});
+    v["joints"] = json!([{"type": "clamp", "body": "beam", "node": 0}]);
+    v["sensors"] = json!({});
+    assert_relative_eq!(size(&v), 1.0, max_relative = 1e-12);
+    // The chain swings with its pins held.
+    let run = simulation::run(&scene(&chain(50, l))).unwrap();
+    assert!(run.max_constraint_violation < 1e-9 * 49.0 * l);
 }
 
 #[track_caller]

@@ -1161,7 +1161,7 @@ impl Model {
         }
         let angles: Vec<usize> = rigids.iter().map(|r| r.offset + 2).collect();
         let res = Resolver::new(&beams, &rigids);
-        let scale = super::characteristic_length(&beams, &rigids);
+        let scale = super::characteristic_length(&beams, &rigids, &q0);
         let (rows, nonlinear) = joints(scene, &res, &q0)?;
         check_assembly(scene, &rows, &nonlinear, &q0, scale)?;
         check_rank(&rows, &nonlinear, &q0, &angles, scale)?;

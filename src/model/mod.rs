@@ -86,15 +86,27 @@ pub enum SensorKind {
     Reaction(Vec<(usize, &'static str)>),
 }
 
-/// The length of the longest beam or the largest rigid radius of gyration
-/// (m): see [`Model::characteristic_length`].
-pub(crate) fn characteristic_length(beams: &[Beam], rigids: &[RigidBody]) -> f64 {
-    let rigid = rigids.iter().map(RigidBody::radius).fold(0.0, f64::max);
-    beams
-        .iter()
-        .map(Beam::length)
-        .fold(0.0, f64::max)
-        .max(rigid)
+/// The model's size (m), see [`Model::characteristic_length`]; `q0` holds
+/// the rigid bodies' initial centres.
+pub(crate) fn characteristic_length(beams: &[Beam], rigids: &[RigidBody], q0: &[f64]) -> f64 {
+    let ends = beams.iter().flat_map(|b| {
+        let (l, [x, y], [dx, dy]) = (b.length(), b.start, b.direction);
+        [[x, y], [x + l * dx, y + l * dy]]
+    });
+    let centres = rigids.iter().map(|r| [q0[r.offset], q0[r.offset + 1]]);
+    let (lo, hi) = ends.chain(centres).fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), [x, y]| ([lo[0].min(x), lo[1].min(y)], [hi[0].max(x), hi[1].max(y)]),
+    );
+    // No bodies: an empty box (scenes without bodies are rejected earlier).
+    let extent = if lo[0] <= hi[0] {
+        (hi[0] - lo[0]).hypot(hi[1] - lo[1])
+    } else {
+        0.0
+    };
+    let longest = beams.iter().map(Beam::length).fold(0.0, f64::max);
+    let radius = rigids.iter().map(RigidBody::radius).fold(0.0, f64::max);
+    extent.max(longest).max(radius)
 }
 
 /// A recorded quantity.
@@ -168,10 +180,15 @@ impl Model {
         self.q0.len()
     }
 
-    /// A length characteristic of the model (m): the longest beam. Newton's
-    /// convergence test is relative to it, so it behaves alike at every scale.
+    /// The model's size (m): the diagonal of the bounding box of its beams
+    /// and rigid bodies' centres of mass at the initial state, and at least
+    /// its longest beam and largest rigid radius of gyration (a lone body).
+    /// Newton's convergence test is relative to it, so it behaves alike at
+    /// every scale, and for a mechanism it measures the whole mechanism
+    /// (a chain of 50 links of 0.1 m: 4.9 m, not a link's 0.029 m radius
+    /// of gyration, which made the test 170 times stricter).
     pub fn characteristic_length(&self) -> f64 {
-        characteristic_length(&self.beams, &self.rigids)
+        characteristic_length(&self.beams, &self.rigids, &self.q0)
     }
 
     /// Number of constraint equations: linear rows, then the nonlinear ones.
