@@ -83,6 +83,12 @@ pub struct System {
     /// Per equation, the left factor `diag(D/(LF), C)` (empty when dimensional).
     row_scale: Vec<f64>,
     weights: Vec<f64>,
+    /// [`Dae::multiplier_weights`]: per row, the physical multiplier per
+    /// solver multiplier, over the model's size.
+    multiplier_weights: Vec<f64>,
+    /// [`Dae::diagonal_factors`]: `L F / d_i^2`, undoing the congruence
+    /// `D A D / (L F)` on the diagonal.
+    diagonal_factors: Vec<f64>,
     /// Largest |chord strain| of any element over the checked states.
     max_strain: f64,
     /// Physical work buffers (`q` holds displacements).
@@ -224,6 +230,11 @@ impl System {
         let weights = (0..nq)
             .map(|i| model.length_factor[i] * scaling.d[i] / lc)
             .collect();
+        let multiplier_weights = (0..model.n_constraints())
+            .map(|r| scaling.lambda_factor(r) / lc)
+            .collect();
+        let lf = scaling.scales.length * scaling.scales.force;
+        let diagonal_factors = scaling.d.iter().map(|d| lf / (d * d)).collect();
         Self {
             pattern,
             mass_vals,
@@ -241,6 +252,8 @@ impl System {
             slot_scale,
             row_scale,
             weights,
+            multiplier_weights,
+            diagonal_factors,
             max_strain: 0.0,
             q: vec![0.0; nq],
             a: vec![0.0; nq],
@@ -375,6 +388,14 @@ impl Dae for System {
 
     fn increment_weights(&self) -> &[f64] {
         &self.weights
+    }
+
+    fn multiplier_weights(&self) -> &[f64] {
+        &self.multiplier_weights
+    }
+
+    fn diagonal_factors(&self) -> &[f64] {
+        &self.diagonal_factors
     }
 
     fn residual(&mut self, t: f64, q: &[f64], a: &[f64], lambda: &[f64], load: f64, r: &mut [f64]) {

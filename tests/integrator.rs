@@ -38,6 +38,12 @@ impl Dae for Oscillator {
     fn increment_weights(&self) -> &[f64] {
         &self.weights
     }
+    fn multiplier_weights(&self) -> &[f64] {
+        &[]
+    }
+    fn diagonal_factors(&self) -> &[f64] {
+        &self.weights
+    }
     fn residual(&mut self, _t: f64, q: &[f64], a: &[f64], _l: &[f64], _load: f64, r: &mut [f64]) {
         r[0] = self.m * a[0] + self.k * q[0];
     }

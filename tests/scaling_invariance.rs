@@ -99,6 +99,28 @@ fn generalized_alpha_paths_agree_to_round_off() {
 }
 
 #[test]
+fn newton_counts_alike_at_extreme_custom_scales() {
+    // The clamp's and the pin's multiplier increments enter the
+    // convergence test in physical units on every path: with a length
+    // scale of 1e-6 m the scaled slopes' diagonal outgrows the positions'
+    // and a test in the solver's units counted 1330 iterations on the
+    // cantilever against 1133, leaving 1.3e-8 m between the paths.
+    for dimensional in [samples::cantilever(10), samples::pendulum(10)] {
+        let mut dimensional = dimensional;
+        dimensional.solver.end_time = 0.5;
+        let (reference, iterations) = tip_history(&dimensional);
+        for (length, force) in [(1e-6, 1e12), (1e-6, 1.0), (1e6, 1e-9)] {
+            let mut s = dimensional.clone();
+            s.solver.scales = ScalesDef::Custom { length, force };
+            let (tip, its) = tip_history(&s);
+            assert_eq!(its, iterations, "{length} m, {force} N");
+            let diff = max_difference(&reference, &tip);
+            assert!(diff < 1e-11, "{length} m, {force} N: {diff:e} m");
+        }
+    }
+}
+
+#[test]
 fn scaled_policy_takes_t_nd_times_the_step() {
     // The paper's practice: the same number h* in both paths means a
     // physical step T_ND times larger, hence T_ND times fewer steps.

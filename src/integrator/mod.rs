@@ -39,6 +39,16 @@ pub trait Dae {
     /// Weights `w` such that `max_i |w_i dq_i|` is a dimensionless,
     /// unit-independent size of an increment `dq` (relative to the model).
     fn increment_weights(&self) -> &[f64];
+    /// Per constraint row, weights `w` such that `max_r |w_r d lambda_r| / s`
+    /// is a dimensionless, unit-independent size of a multiplier increment
+    /// `d lambda`, where `s` is the largest diagonal entry of the iteration
+    /// matrix's coordinate block in physical units (entries times
+    /// [`Dae::diagonal_factors`]): the coordinate change the force change
+    /// would cause, relative to the model. The same on every path.
+    fn multiplier_weights(&self) -> &[f64];
+    /// Per coordinate, the factor turning a diagonal entry of the
+    /// iteration matrix into physical units (all ones unscaled).
+    fn diagonal_factors(&self) -> &[f64];
     /// Residual `r = [M a + Q_int(q) - load F_ext + Phi_q^T lambda ; Phi(q, t)]`
     /// written to `r` (length `n_q + n_lambda`). `load` scales the external
     /// force (1 in dynamics; the load factor in statics).

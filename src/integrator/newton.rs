@@ -111,14 +111,12 @@ pub struct Newton {
     lambda_start: Vec<f64>,
     /// Slots of the coordinate-block diagonal.
     diag_slots: Vec<usize>,
-    /// Weight of a multiplier increment (of `lambda / s`) in the
-    /// convergence test: the largest coordinate weight, a position's.
-    multiplier_weight: f64,
     /// Slots of the `Phi_q` and `Phi_q^T` blocks.
     constraint_slots: Vec<usize>,
-    /// The factorisation in `lu`: its mass coefficient and constraint scale,
-    /// or `None` when there is none usable.
-    factored: Option<(f64, f64)>,
+    /// The factorisation in `lu`: its mass coefficient, constraint scale
+    /// and the largest diagonal entry in physical units (the measure of a
+    /// multiplier increment), or `None` when there is none usable.
+    factored: Option<(f64, f64, f64)>,
     /// Refresh the matrix at the next iteration.
     refresh: bool,
     /// The replacement rule's account since the last refresh.
@@ -287,7 +285,6 @@ impl Newton {
             a: vec![0.0; nq],
             q_start: vec![0.0; nq],
             lambda_start: vec![0.0; n - nq],
-            multiplier_weight: dae.increment_weights().iter().copied().fold(0.0, f64::max),
             diag_slots: (0..nq)
                 .map(|i| p.slot(i, i).expect("diagonal in pattern"))
                 .collect(),
@@ -328,6 +325,19 @@ impl Newton {
         }
         self.lu.factor(&self.vals)?;
         Ok(s)
+    }
+
+    /// The largest diagonal entry of the coordinate block of `vals` in
+    /// physical units (`g`: [`Dae::diagonal_factors`]), 1 if none is
+    /// positive and finite.
+    fn physical_diagonal(&self, g: &[f64]) -> f64 {
+        let s = self
+            .diag_slots
+            .iter()
+            .zip(g)
+            .map(|(&k, g)| (self.vals[k] * g).abs())
+            .fold(0.0, f64::max);
+        if s > 0.0 && s.is_finite() { s } else { 1.0 }
     }
 
     /// Factorises `[c_mass M + c_stiff K_t, Phi_q^T; Phi_q, 0]` at `q` with
@@ -485,15 +495,16 @@ impl Newton {
             }
             // Negated for the solve.
             self.rhs.iter_mut().for_each(|x| *x = -*x);
-            let stale = self.factored.is_none_or(|(c, _)| c != c_mass);
+            let stale = self.factored.is_none_or(|(c, ..)| c != c_mass);
             if self.refresh || stale || full {
                 dae.iteration_matrix(t, q, lambda, c_mass, 1.0, &mut self.vals);
+                let size = self.physical_diagonal(dae.diagonal_factors());
                 let s = self.factor().map_err(|f| (it, f))?;
-                self.factored = Some((c_mass, s));
+                self.factored = Some((c_mass, s, size));
                 self.refresh = false;
                 self.cycle = Cycle::renewed(self.iterations - 1);
             }
-            let s = self.factored.map_or(1.0, |(_, s)| s);
+            let (s, size) = self.factored.map_or((1.0, 1.0), |(_, s, size)| (s, size));
             self.rhs[nq..].iter_mut().for_each(|x| *x *= s);
             self.lu
                 .solve_in_place(&mut self.rhs)
@@ -503,13 +514,16 @@ impl Newton {
                 *qi += d;
             }
             increment = weighted_max(dq, dae.increment_weights());
-            // The multipliers' increment, in the solve's unknown lambda / s
-            // (s ~ c_mass M + K: the coordinate change the force change
-            // would cause), weighted like a position: a stale Phi_q can
-            // leave lambda wrong while q has converged.
-            for (l, x) in lambda.iter_mut().zip(&self.rhs[nq..]) {
-                *l += s * x;
-                increment = f64::max(increment, (self.multiplier_weight * x).abs());
+            // The multipliers' increment, as the coordinate change the
+            // force change would cause (over the physical diagonal's
+            // largest entry) relative to the model, in the same units on
+            // every path: a stale Phi_q can leave lambda wrong while q has
+            // converged.
+            let weights = dae.multiplier_weights();
+            for ((l, x), w) in lambda.iter_mut().zip(&self.rhs[nq..]).zip(weights) {
+                let dl = s * x;
+                *l += dl;
+                increment = f64::max(increment, (w * dl / size).abs());
             }
             if !increment.is_finite() {
                 return Err((it, Failure::NonFinite("Newton increment")));
