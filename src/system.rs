@@ -32,7 +32,7 @@ use crate::integrator::Dae;
 use crate::linalg::Pattern;
 use crate::model::beam::{Deformation, Mat8, Vec8};
 use crate::model::joint::Evaluation;
-use crate::model::{Model, RigidBody};
+use crate::model::{Model, RigidBody, RowKind};
 use crate::scaling::{Scales, Scaling};
 
 /// One element's place in the global system.
@@ -84,10 +84,11 @@ pub struct System {
     row_scale: Vec<f64>,
     weights: Vec<f64>,
     /// [`Dae::multiplier_weights`]: per row, the physical multiplier per
-    /// solver multiplier, over the model's size.
+    /// solver multiplier, over the model's size (squared for a
+    /// dimensionless row).
     multiplier_weights: Vec<f64>,
-    /// [`Dae::diagonal_factors`]: `L F / d_i^2`, undoing the congruence
-    /// `D A D / (L F)` on the diagonal.
+    /// [`Dae::diagonal_factors`]: `L F / d_i^2` for positions, undoing the
+    /// congruence `D A D / (L F)` on the diagonal, 0 for slopes and angles.
     diagonal_factors: Vec<f64>,
     /// Largest |chord strain| of any element over the checked states.
     max_strain: f64,
@@ -230,11 +231,38 @@ impl System {
         let weights = (0..nq)
             .map(|i| model.length_factor[i] * scaling.d[i] / lc)
             .collect();
-        let multiplier_weights = (0..model.n_constraints())
-            .map(|r| scaling.lambda_factor(r) / lc)
+        // A length row's multiplier (N) over a position's stiffness (N/m)
+        // is a length, relative to lc; a dimensionless row's (N m, conjugate
+        // to a slope or angle) is a length times lc.
+        let multiplier_weights = model
+            .row_kinds()
+            .enumerate()
+            .map(|(r, kind)| {
+                let size = match kind {
+                    RowKind::Length => lc,
+                    RowKind::Dimensionless => lc * lc,
+                };
+                scaling.lambda_factor(r) / size
+            })
             .collect();
+        // Positions only (a node's or a body's x and y): the stiffness in
+        // N/m that turns a force into a length.
+        let mut is_position = vec![false; nq];
+        let beam_nodes = model
+            .beams
+            .iter()
+            .flat_map(|b| (0..=b.elements).map(|k| b.node_dof(k)));
+        for first in beam_nodes.chain(model.rigids.iter().map(|r| r.offset)) {
+            is_position[first] = true;
+            is_position[first + 1] = true;
+        }
         let lf = scaling.scales.length * scaling.scales.force;
-        let diagonal_factors = scaling.d.iter().map(|d| lf / (d * d)).collect();
+        let diagonal_factors = scaling
+            .d
+            .iter()
+            .zip(&is_position)
+            .map(|(d, &p)| if p { lf / (d * d) } else { 0.0 })
+            .collect();
         Self {
             pattern,
             mass_vals,

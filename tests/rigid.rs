@@ -287,6 +287,49 @@ fn two_welded_half_rods_swing_as_one_rod() {
 }
 
 #[test]
+fn welded_rods_iterate_alike_at_every_scale() {
+    // The welded rods of the test above, released at 0.5 rad, at 1 mm, 1 m
+    // and 1 km (masses as k^3, time as sqrt(k)): the same dimensionless
+    // problem. The weld's angle row has a moment as its multiplier; the
+    // convergence test measures it over the position stiffness and the
+    // model's size squared, so it is a pure number. (Over the size once,
+    // it grew with k: at 1 km Newton stopped early, 2740 iterations
+    // against 4900, and the centre of mass left the others by 1.1e-4 of
+    // L.)
+    let mut reference: Option<(usize, [f64; 2])> = None;
+    for k in [1e-3_f64, 1.0, 1e3] {
+        let (l, mass) = (L * k, MASS * k.powi(3));
+        let phi = -std::f64::consts::FRAC_PI_2 + 0.5;
+        let half = |f: f64| [f * 0.25 * l * phi.cos(), f * 0.25 * l * phi.sin()];
+        let (m, j) = (mass / 2.0, mass / 2.0 * (l / 2.0).powi(2) / 12.0);
+        let v = json!({
+            "gravity": [0.0, -G],
+            "bodies": {
+                "upper": {"type": "rigid", "position": half(1.0), "angle": phi, "mass": m, "inertia": j},
+                "lower": {"type": "rigid", "position": half(3.0), "angle": phi, "mass": m, "inertia": j}
+            },
+            "joints": [
+                {"type": "revolute", "body": "upper", "point": [-0.25 * l, 0.0], "ground": [0.0, 0.0]},
+                {"type": "weld", "body": "lower", "point": [-0.25 * l, 0.0], "to": {"body": "upper", "point": [0.25 * l, 0.0]}}
+            ],
+            "sensors": {"com": {"body": "upper", "point": [0.25 * l, 0.0]}},
+            "solver": {"end_time": 2.0 * k.sqrt(), "step": 1e-3 * k.sqrt()}
+        });
+        let run = simulation::run(&scene(&v)).unwrap();
+        let last = *run.trajectory.sensor("com").unwrap().last().unwrap();
+        let relative = [last[0] / l, last[1] / l];
+        match reference {
+            None => reference = Some((run.stats.newton_iterations, relative)),
+            Some((its, r)) => {
+                assert_eq!(run.stats.newton_iterations, its, "k = {k}");
+                let diff = (r[0] - relative[0]).hypot(r[1] - relative[1]);
+                assert!(diff < 1e-10, "k = {k}: {diff:e} of L");
+            }
+        }
+    }
+}
+
+#[test]
 fn a_rigid_body_welded_to_the_ground_stays_put() {
     let mut v = rod(0.3);
     v["joints"][0]["type"] = json!("weld");

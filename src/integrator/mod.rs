@@ -47,7 +47,9 @@ pub trait Dae {
     /// would cause, relative to the model. The same on every path.
     fn multiplier_weights(&self) -> &[f64];
     /// Per coordinate, the factor turning a diagonal entry of the
-    /// iteration matrix into physical units (all ones unscaled).
+    /// iteration matrix into the physical stiffness `s` of
+    /// [`Dae::multiplier_weights`] is measured in (1 for an unscaled
+    /// position; 0 leaves a coordinate out, as one of other units).
     fn diagonal_factors(&self) -> &[f64];
     /// Residual `r = [M a + Q_int(q) - load F_ext + Phi_q^T lambda ; Phi(q, t)]`
     /// written to `r` (length `n_q + n_lambda`). `load` scales the external
