@@ -257,28 +257,34 @@ fn free_rigid_body_under_force_and_torque_follows_the_closed_form() {
     );
 }
 
-#[test]
-fn two_welded_half_rods_swing_as_one_rod() {
-    // Two rods of L/2 welded end to end: one rod of length L, so the
-    // compound pendulum's period.
-    let theta0: f64 = 0.01;
+/// Two rods of length `l / 2` and mass `mass / 2` welded end to end,
+/// pinned at the origin, released at rest `theta0` from the downward
+/// vertical; sensor `com` at the weld (the whole rod's centre of mass).
+fn welded_rods(l: f64, mass: f64, theta0: f64) -> Value {
     let phi = -std::f64::consts::FRAC_PI_2 + theta0;
     let (c, s) = (phi.cos(), phi.sin());
-    let half = |k: f64| [k * 0.25 * L * c, k * 0.25 * L * s];
-    let (m, j) = (MASS / 2.0, MASS / 2.0 * (L / 2.0).powi(2) / 12.0);
-    let v = json!({
+    let half = |k: f64| [k * 0.25 * l * c, k * 0.25 * l * s];
+    let (m, j) = (mass / 2.0, mass / 2.0 * (l / 2.0).powi(2) / 12.0);
+    json!({
         "gravity": [0.0, -G],
         "bodies": {
             "upper": {"type": "rigid", "position": half(1.0), "angle": phi, "mass": m, "inertia": j},
             "lower": {"type": "rigid", "position": half(3.0), "angle": phi, "mass": m, "inertia": j}
         },
         "joints": [
-            {"type": "revolute", "body": "upper", "point": [-0.25 * L, 0.0], "ground": [0.0, 0.0]},
-            {"type": "weld", "body": "lower", "point": [-0.25 * L, 0.0], "to": {"body": "upper", "point": [0.25 * L, 0.0]}}
+            {"type": "revolute", "body": "upper", "point": [-0.25 * l, 0.0], "ground": [0.0, 0.0]},
+            {"type": "weld", "body": "lower", "point": [-0.25 * l, 0.0], "to": {"body": "upper", "point": [0.25 * l, 0.0]}}
         ],
-        "sensors": {"com": {"body": "upper", "point": [0.25 * L, 0.0]}},
-        "solver": {"end_time": 5.0, "step": 1e-3, "newmark": {"beta": 0.25, "gamma": 0.5}}
-    });
+        "sensors": {"com": {"body": "upper", "point": [0.25 * l, 0.0]}}
+    })
+}
+
+#[test]
+fn two_welded_half_rods_swing_as_one_rod() {
+    // Two rods of L/2 welded end to end: one rod of length L, so the
+    // compound pendulum's period.
+    let mut v = welded_rods(L, MASS, 0.01);
+    v["solver"] = json!({"end_time": 5.0, "step": 1e-3, "newmark": {"beta": 0.25, "gamma": 0.5}});
     let run = simulation::run(&scene(&v)).unwrap();
     let exact = 2.0 * std::f64::consts::PI * (2.0 * L / (3.0 * G)).sqrt();
     let p = period(&run);
@@ -298,23 +304,9 @@ fn welded_rods_iterate_alike_at_every_scale() {
     // L.)
     let mut reference: Option<(usize, [f64; 2])> = None;
     for k in [1e-3_f64, 1.0, 1e3] {
-        let (l, mass) = (L * k, MASS * k.powi(3));
-        let phi = -std::f64::consts::FRAC_PI_2 + 0.5;
-        let half = |f: f64| [f * 0.25 * l * phi.cos(), f * 0.25 * l * phi.sin()];
-        let (m, j) = (mass / 2.0, mass / 2.0 * (l / 2.0).powi(2) / 12.0);
-        let v = json!({
-            "gravity": [0.0, -G],
-            "bodies": {
-                "upper": {"type": "rigid", "position": half(1.0), "angle": phi, "mass": m, "inertia": j},
-                "lower": {"type": "rigid", "position": half(3.0), "angle": phi, "mass": m, "inertia": j}
-            },
-            "joints": [
-                {"type": "revolute", "body": "upper", "point": [-0.25 * l, 0.0], "ground": [0.0, 0.0]},
-                {"type": "weld", "body": "lower", "point": [-0.25 * l, 0.0], "to": {"body": "upper", "point": [0.25 * l, 0.0]}}
-            ],
-            "sensors": {"com": {"body": "upper", "point": [0.25 * l, 0.0]}},
-            "solver": {"end_time": 2.0 * k.sqrt(), "step": 1e-3 * k.sqrt()}
-        });
+        let l = L * k;
+        let mut v = welded_rods(l, MASS * k.powi(3), 0.5);
+        v["solver"] = json!({"end_time": 2.0 * k.sqrt(), "step": 1e-3 * k.sqrt()});
         let run = simulation::run(&scene(&v)).unwrap();
         let last = *run.trajectory.sensor("com").unwrap().last().unwrap();
         let relative = [last[0] / l, last[1] / l];
