@@ -18,7 +18,7 @@
 //! codes of a round alike; the table gives the medians over the rounds and
 //! the range of the per-round ratios. Each flexmb setting is paired with
 //! Exudyn at the same nominal Newton tolerance (the tests differ: flexmb's
-//! weighted max-norm of the increment relative to the model's length,
+//! weighted max-norm of the increment relative to the model's size,
 //! Exudyn's L2 norm of the increment).
 
 use std::collections::BTreeMap;

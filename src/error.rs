@@ -52,10 +52,10 @@ pub enum Error {
         /// Iterations done.
         iterations: usize,
         /// First weighted increment norm of that run (dimensionless,
-        /// relative to the model length): with `increment` it tells a
+        /// relative to the model's size): with `increment` it tells a
         /// diverging iteration from a stalling one.
         first_increment: f64,
-        /// Last weighted increment norm (dimensionless, relative to the model length).
+        /// Last weighted increment norm (dimensionless, relative to the model's size).
         increment: f64,
         /// The tolerance it was to fall below.
         tolerance: f64,

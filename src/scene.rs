@@ -557,7 +557,7 @@ pub struct SolverDef {
     /// sparse otherwise), `"band"` or `"sparse"`. Changes round-off only.
     pub linear_solver: LinearSolver,
     /// Newton convergence tolerance on the weighted increment, relative to
-    /// the model's length; default 1e-10.
+    /// the model's size ([`crate::Model::characteristic_length`]); default 1e-10.
     pub tolerance: f64,
     /// Newton iteration budget per step; default 25.
     pub max_iterations: usize,

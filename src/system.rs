@@ -248,13 +248,8 @@ impl System {
         // Positions only (a node's or a body's x and y): the stiffness in
         // N/m that turns a force into a length.
         let mut is_position = vec![false; nq];
-        let beam_nodes = model
-            .beams
-            .iter()
-            .flat_map(|b| (0..=b.elements).map(|k| b.node_dof(k)));
-        for first in beam_nodes.chain(model.rigids.iter().map(|r| r.offset)) {
-            is_position[first] = true;
-            is_position[first + 1] = true;
+        for i in model.position_coordinates() {
+            is_position[i] = true;
         }
         let lf = scaling.scales.length * scaling.scales.force;
         let diagonal_factors = scaling

@@ -42,7 +42,8 @@ impl Dae for Oscillator {
         &[]
     }
     fn diagonal_factors(&self) -> &[f64] {
-        &self.weights
+        // x is a position in its own units.
+        &[1.0]
     }
     fn residual(&mut self, _t: f64, q: &[f64], a: &[f64], _l: &[f64], _load: f64, r: &mut [f64]) {
         r[0] = self.m * a[0] + self.k * q[0];

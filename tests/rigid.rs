@@ -295,7 +295,7 @@ fn two_welded_half_rods_swing_as_one_rod() {
 #[test]
 fn welded_rods_iterate_alike_at_every_scale() {
     // The welded rods of the test above, released at 0.5 rad, at 1 mm, 1 m
-    // and 1 km (masses as k^3, time as sqrt(k)): the same dimensionless
+    // and 1 km (k = 2^-10, 1, 2^10; masses as k^3, time as sqrt(k)): the same dimensionless
     // problem. The weld's angle row has a moment as its multiplier; the
     // convergence test measures it over the position stiffness and the
     // model's size squared, so it is a pure number. (Over the size once,
@@ -303,7 +303,8 @@ fn welded_rods_iterate_alike_at_every_scale() {
     // against 4900, and the centre of mass left the others by 1.1e-4 of
     // L.)
     let mut reference: Option<(usize, [f64; 2])> = None;
-    for k in [1e-3_f64, 1.0, 1e3] {
+    // Powers of two: every input scales exactly.
+    for k in [2f64.powi(-10), 1.0, 2f64.powi(10)] {
         let l = L * k;
         let mut v = welded_rods(l, MASS * k.powi(3), 0.5);
         v["solver"] = json!({"end_time": 2.0 * k.sqrt(), "step": 1e-3 * k.sqrt()});

@@ -113,7 +113,12 @@ fn newton_counts_alike_at_extreme_custom_scales() {
             let mut s = dimensional.clone();
             s.solver.scales = ScalesDef::Custom { length, force };
             let (tip, its) = tip_history(&s);
-            assert_eq!(its, iterations, "{length} m, {force} N");
+            // Equal but for a refresh decision round-off may tip (the old
+            // measure took 17 % more).
+            assert!(
+                its.abs_diff(iterations) <= iterations / 100,
+                "{length} m, {force} N: {its} vs {iterations} iterations"
+            );
             let diff = max_difference(&reference, &tip);
             assert!(diff < 1e-11, "{length} m, {force} N: {diff:e} m");
         }

@@ -41,8 +41,8 @@ pub trait Dae {
     fn increment_weights(&self) -> &[f64];
     /// Per constraint row, weights `w` such that `max_r |w_r d lambda_r| / s`
     /// is a dimensionless, unit-independent size of a multiplier increment
-    /// `d lambda`, where `s` is the largest diagonal entry of the iteration
-    /// matrix's coordinate block in physical units (entries times
+    /// `d lambda`, where `s` is the largest position stiffness on the
+    /// iteration matrix's diagonal in physical units (entries times
     /// [`Dae::diagonal_factors`]): the coordinate change the force change
     /// would cause, relative to the model. The same on every path.
     fn multiplier_weights(&self) -> &[f64];

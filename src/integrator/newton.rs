@@ -220,8 +220,8 @@ impl From<LuFailure> for Failure {
 /// Newton's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonOptions {
-    /// Tolerance on the weighted increment `max_i |w_i dq_i|` (and on the
-    /// multipliers' increment, weighted as a position).
+    /// Tolerance on the weighted increment `max_i |w_i dq_i|` and on the
+    /// multipliers' `max_r |w_r d lambda_r| / s` ([`Dae::multiplier_weights`]).
     pub tolerance: f64,
     /// Iteration budget per solve.
     pub max_iterations: usize,
@@ -252,6 +252,12 @@ impl Newton {
     /// Buffers and the symbolic LU analysis for `dae`.
     pub fn new(dae: &impl Dae, options: NewtonOptions) -> Result<Self, Error> {
         options.check()?;
+        let (nq, nl) = (dae.n_q(), dae.n_lambda());
+        // The weights are zipped with the unknowns: a short one would
+        // silently leave unknowns out of the test.
+        assert_eq!(dae.increment_weights().len(), nq, "increment weights");
+        assert_eq!(dae.diagonal_factors().len(), nq, "diagonal factors");
+        assert_eq!(dae.multiplier_weights().len(), nl, "multiplier weights");
         let NewtonOptions {
             tolerance,
             max_iterations,
@@ -259,7 +265,7 @@ impl Newton {
             linear_solver,
         } = options;
         let p = dae.pattern();
-        let (nq, n) = (dae.n_q(), p.n());
+        let n = p.n();
         let lu = Lu::new(p, linear_solver).map_err(|e| match e {
             LuFailure::TooWide { storage, entries } => Error::invalid(
                 "solver.linear_solver",
@@ -327,9 +333,11 @@ impl Newton {
         Ok(s)
     }
 
-    /// The largest diagonal entry of the coordinate block of `vals` in
-    /// physical units (`g`: [`Dae::diagonal_factors`]), 1 if none is
-    /// positive and finite.
+    /// The largest position stiffness on the diagonal of `vals`, in
+    /// physical units (`g`: [`Dae::diagonal_factors`]); 1 (N/m) if none is
+    /// positive and finite, as in the statics of rigid bodies alone, whose
+    /// positions have neither mass nor stiffness there: their multiplier
+    /// test is then in SI, not relative.
     fn physical_diagonal(&self, g: &[f64]) -> f64 {
         let s = self
             .diag_slots
@@ -423,9 +431,9 @@ impl Newton {
     /// the residual `r(q, a, lambda) + offset` with `a = c_mass (q - q_tilde)`
     /// (`offset` adds to the coordinate rows; HHT uses it, see
     /// [`super::newmark`]). Converged when the weighted increment `|dq|_w`
-    /// and the multipliers' increment `|d lambda / s|` (weighted as a
-    /// position) are below the tolerance. On success `q`, `lambda` hold the solution; returns the
-    /// iterations used.
+    /// and the multipliers' `max_r |w_r d lambda_r| / s`
+    /// ([`Dae::multiplier_weights`]) are below the tolerance. On success
+    /// `q`, `lambda` hold the solution; returns the iterations used.
     pub(crate) fn solve(
         &mut self,
         dae: &mut impl Dae,
@@ -495,16 +503,18 @@ impl Newton {
             }
             // Negated for the solve.
             self.rhs.iter_mut().for_each(|x| *x = -*x);
-            let stale = self.factored.is_none_or(|(c, ..)| c != c_mass);
-            if self.refresh || stale || full {
-                dae.iteration_matrix(t, q, lambda, c_mass, 1.0, &mut self.vals);
-                let size = self.physical_diagonal(dae.diagonal_factors());
-                let s = self.factor().map_err(|f| (it, f))?;
-                self.factored = Some((c_mass, s, size));
-                self.refresh = false;
-                self.cycle = Cycle::renewed(self.iterations - 1);
-            }
-            let (s, size) = self.factored.map_or((1.0, 1.0), |(_, s, size)| (s, size));
+            let (s, size) = match self.factored {
+                Some((c, s, size)) if c == c_mass && !self.refresh && !full => (s, size),
+                _ => {
+                    dae.iteration_matrix(t, q, lambda, c_mass, 1.0, &mut self.vals);
+                    let size = self.physical_diagonal(dae.diagonal_factors());
+                    let s = self.factor().map_err(|f| (it, f))?;
+                    self.factored = Some((c_mass, s, size));
+                    self.refresh = false;
+                    self.cycle = Cycle::renewed(self.iterations - 1);
+                    (s, size)
+                }
+            };
             self.rhs[nq..].iter_mut().for_each(|x| *x *= s);
             self.lu
                 .solve_in_place(&mut self.rhs)

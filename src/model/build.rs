@@ -16,7 +16,7 @@ use crate::scene::{
 };
 
 /// A joint may be off at the initial state by at most this fraction of the
-/// model size: smaller violations are assembly tolerances, projected away
+/// largest body's size: smaller violations are assembly tolerances, projected away
 /// before a run (with a warning); larger ones are rejected as a misplaced
 /// point.
 pub const PROJECTION_LIMIT: f64 = 0.01;
@@ -773,7 +773,8 @@ fn joints(
 
 /// Rejects joints whose points are far apart at the initial state (a typo,
 /// not an assembly tolerance): violations up to [`PROJECTION_LIMIT`] of the
-/// model size are projected away before a run, with a warning.
+/// largest body's size (its longest beam or rigid radius of gyration) are
+/// projected away before a run, with a warning.
 fn check_assembly(
     scene: &Scene,
     rows: &[ConstraintRow],
@@ -811,7 +812,7 @@ fn check_assembly(
             return Err(Error::invalid(
                 format!("joints[{j}].{field}"),
                 format!(
-                    "the joint is violated by {violation:.3e}{unit} at the initial state (limit {limit:.3e}{unit}, {PROJECTION_LIMIT} of the model size {scale} m for positions): {fix}"
+                    "the joint is violated by {violation:.3e}{unit} at the initial state (limit {limit:.3e}{unit}, {PROJECTION_LIMIT} of the largest body's size {scale} m for positions): {fix}"
                 ),
             ));
         }
@@ -820,7 +821,7 @@ fn check_assembly(
 }
 
 /// Rejects redundant or conflicting joints: `Phi_q(q0)` must have full row
-/// rank. Angle columns are scaled by the model length so that every entry
+/// rank. Angle columns are scaled by the largest body's size so that every entry
 /// is a length ratio.
 fn check_rank(
     rows: &[ConstraintRow],
@@ -1161,7 +1162,9 @@ impl Model {
         }
         let angles: Vec<usize> = rigids.iter().map(|r| r.offset + 2).collect();
         let res = Resolver::new(&beams, &rigids);
-        let scale = super::characteristic_length(&beams, &rigids, &q0);
+        // A joint's points are checked against the largest body, not the
+        // whole scene: a pin misplaced by a link of a long chain is a typo.
+        let scale = super::largest_body(&beams, &rigids);
         let (rows, nonlinear) = joints(scene, &res, &q0)?;
         check_assembly(scene, &rows, &nonlinear, &q0, scale)?;
         check_rank(&rows, &nonlinear, &q0, &angles, scale)?;

@@ -86,6 +86,17 @@ pub enum SensorKind {
     Reaction(Vec<(usize, &'static str)>),
 }
 
+/// The longest beam or the largest rigid radius of gyration (m): the size
+/// of the model's largest body.
+pub(crate) fn largest_body(beams: &[Beam], rigids: &[RigidBody]) -> f64 {
+    let radius = rigids.iter().map(RigidBody::radius).fold(0.0, f64::max);
+    beams
+        .iter()
+        .map(Beam::length)
+        .fold(0.0, f64::max)
+        .max(radius)
+}
+
 /// The model's size (m), see [`Model::characteristic_length`]; `q0` holds
 /// the rigid bodies' initial centres.
 pub(crate) fn characteristic_length(beams: &[Beam], rigids: &[RigidBody], q0: &[f64]) -> f64 {
@@ -94,19 +105,19 @@ pub(crate) fn characteristic_length(beams: &[Beam], rigids: &[RigidBody], q0: &[
         [[x, y], [x + l * dx, y + l * dy]]
     });
     let centres = rigids.iter().map(|r| [q0[r.offset], q0[r.offset + 1]]);
-    let (lo, hi) = ends.chain(centres).fold(
-        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-        |(lo, hi), [x, y]| ([lo[0].min(x), lo[1].min(y)], [hi[0].max(x), hi[1].max(y)]),
-    );
-    // No bodies: an empty box (scenes without bodies are rejected earlier).
-    let extent = if lo[0] <= hi[0] {
-        (hi[0] - lo[0]).hypot(hi[1] - lo[1])
-    } else {
-        0.0
-    };
-    let longest = beams.iter().map(Beam::length).fold(0.0, f64::max);
-    let radius = rigids.iter().map(RigidBody::radius).fold(0.0, f64::max);
-    extent.max(longest).max(radius)
+    let points: Vec<[f64; 2]> = ends.chain(centres).collect();
+    // The largest distance between two points: unlike a bounding box's
+    // diagonal, it does not change when the scene is rotated.
+    let span = points
+        .iter()
+        .enumerate()
+        .flat_map(|(k, p)| {
+            points[k + 1..]
+                .iter()
+                .map(move |q| (p[0] - q[0]).hypot(p[1] - q[1]))
+        })
+        .fold(0.0, f64::max);
+    span.max(largest_body(beams, rigids))
 }
 
 /// A recorded quantity.
@@ -180,15 +191,28 @@ impl Model {
         self.q0.len()
     }
 
-    /// The model's size (m): the diagonal of the bounding box of its beams
-    /// and rigid bodies' centres of mass at the initial state, and at least
-    /// its longest beam and largest rigid radius of gyration (a lone body).
-    /// Newton's convergence test is relative to it, so it behaves alike at
-    /// every scale, and for a mechanism it measures the whole mechanism
-    /// (a chain of 50 links of 0.1 m: 4.9 m, not a link's 0.029 m radius
-    /// of gyration, which made the test 170 times stricter).
+    /// The model's size (m): the largest distance between two of its beams'
+    /// ends and rigid bodies' centres of mass at the initial state, and at
+    /// least its largest body (the longest beam, or a lone body's radius of
+    /// gyration). Newton's convergence test is relative to it, so it
+    /// behaves alike at every scale, and for a mechanism it measures the
+    /// whole mechanism (a chain of 50 links of 0.1 m: 4.9 m, not a link's
+    /// 0.029 m radius of gyration, which made the test 170 times stricter).
+    /// Far-apart independent parts share one size, and so one tolerance.
     pub fn characteristic_length(&self) -> f64 {
         characteristic_length(&self.beams, &self.rigids, &self.q0)
+    }
+
+    /// Every position coordinate (a beam node's or a rigid body's x and
+    /// y), in coordinate order per body.
+    pub fn position_coordinates(&self) -> impl Iterator<Item = usize> + '_ {
+        let beam_nodes = self
+            .beams
+            .iter()
+            .flat_map(|b| (0..=b.elements).map(|k| b.node_dof(k)));
+        beam_nodes
+            .chain(self.rigids.iter().map(|r| r.offset))
+            .flat_map(|first| [first, first + 1])
     }
 
     /// Number of constraint equations: linear rows, then the nonlinear ones.
