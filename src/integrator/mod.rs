@@ -36,17 +36,18 @@ pub trait Dae {
     fn n_lambda(&self) -> usize;
     /// The fixed sparsity pattern of the iteration matrix.
     fn pattern(&self) -> &Pattern;
-    /// Weights `w` such that `max_i |w_i dq_i|` is a dimensionless,
-    /// unit-independent size of an increment `dq` (relative to the model).
+    /// Weights `w` (length `n_q`) such that `max_i |w_i dq_i|` is a
+    /// dimensionless, unit-independent size of an increment `dq` (relative
+    /// to the model).
     fn increment_weights(&self) -> &[f64];
-    /// Per constraint row, weights `w` such that `max_r |w_r d lambda_r| / s`
+    /// Per constraint row (length `n_lambda`), weights `w` such that `max_r |w_r d lambda_r| / s`
     /// is a dimensionless, unit-independent size of a multiplier increment
     /// `d lambda`, where `s` is the largest position stiffness on the
     /// iteration matrix's diagonal in physical units (entries times
     /// [`Dae::diagonal_factors`]): the coordinate change the force change
     /// would cause, relative to the model. The same on every path.
     fn multiplier_weights(&self) -> &[f64];
-    /// Per coordinate, the factor turning a diagonal entry of the
+    /// Per coordinate (length `n_q`), the factor turning a diagonal entry of the
     /// iteration matrix into the physical stiffness `s` of
     /// [`Dae::multiplier_weights`] is measured in (1 for an unscaled
     /// position; 0 leaves a coordinate out, as one of other units).
