@@ -525,8 +525,8 @@ impl Newton {
             }
             increment = weighted_max(dq, dae.increment_weights());
             // The multipliers' increment, as the coordinate change the
-            // force change would cause (over the physical diagonal's
-            // largest entry) relative to the model, in the same units on
+            // force change would cause (over the largest position
+            // stiffness, in SI) relative to the model, the same number on
             // every path: a stale Phi_q can leave lambda wrong while q has
             // converged.
             let weights = dae.multiplier_weights();
@@ -543,8 +543,7 @@ impl Newton {
             }
             if it == 1 {
                 first = increment;
-            }
-            if it > 1 {
+            } else {
                 // Contraction rate of this solve. It decides when to refresh,
                 // not when to stop: a rate measured on the first increments
                 // underestimates slowly contracting error components, and
