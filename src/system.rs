@@ -247,17 +247,11 @@ impl System {
             .collect();
         // Positions only (a node's or a body's x and y): the stiffness in
         // N/m that turns a force into a length.
-        let mut is_position = vec![false; nq];
-        for i in model.position_coordinates() {
-            is_position[i] = true;
-        }
         let lf = scaling.scales.length * scaling.scales.force;
-        let diagonal_factors = scaling
-            .d
-            .iter()
-            .zip(&is_position)
-            .map(|(d, &p)| if p { lf / (d * d) } else { 0.0 })
-            .collect();
+        let mut diagonal_factors = vec![0.0; nq];
+        for i in model.position_coordinates() {
+            diagonal_factors[i] = lf / (scaling.d[i] * scaling.d[i]);
+        }
         Self {
             pattern,
             mass_vals,

@@ -114,8 +114,9 @@ pub struct Newton {
     /// Slots of the `Phi_q` and `Phi_q^T` blocks.
     constraint_slots: Vec<usize>,
     /// The factorisation in `lu`: its mass coefficient, constraint scale
-    /// and the largest diagonal entry in physical units (the measure of a
-    /// multiplier increment), or `None` when there is none usable.
+    /// and largest position stiffness in physical units (the measure of a
+    /// multiplier increment, [`Newton::physical_diagonal`]), or `None` when
+    /// there is none usable.
     factored: Option<(f64, f64, f64)>,
     /// Refresh the matrix at the next iteration.
     refresh: bool,
