@@ -364,6 +364,9 @@ fn execute(args: &Args) -> Result<String, Error> {
     }
     let sim = Simulation::new(&scene)?;
     if args.command == "static" {
+        if let Some(w) = sim.system().model().assembly_warning() {
+            eprintln!("flexmb: warning: {w}");
+        }
         let eq = sim.solve_static()?;
         return Ok(if args.json {
             serde_json::to_string_pretty(&eq.report()).expect("plain data")

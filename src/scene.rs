@@ -895,6 +895,16 @@ pub struct SolverDef {
     /// damped HHT runs 5-6 %; the diverging one-element model passes 0.1 at
     /// t = 0.755 s and 0.34 two steps later.)
     pub strain_limit: f64,
+    /// Assemble the initial state from rough placements; default false.
+    /// When set, initial positions that violate the joints (drivers at
+    /// `t = 0` included) are moved onto them by the least rigid change:
+    /// rigid bodies by their `x`, `y`, angle, point masses by translation,
+    /// each beam as a rigid body (so it stays unstressed), with a warning
+    /// per moved body (see [`crate::model::Moved`]). When not set, a
+    /// violation beyond [`crate::model::PROJECTION_LIMIT`] of the largest
+    /// body's size is rejected and smaller ones are projected away.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub assemble: bool,
 }
 
 /// Newton's matrix policy.
@@ -937,6 +947,7 @@ impl Default for SolverDef {
             tolerance: 1e-10,
             max_iterations: 25,
             strain_limit: 0.1,
+            assemble: false,
         }
     }
 }

@@ -13,6 +13,8 @@ mod rank;
 pub mod shape;
 
 pub use beam::AncfElement;
+pub use build::PROJECTION_LIMIT;
+pub use build::assemble::{ASSEMBLY_TOLERANCE, Moved};
 pub use function::TimeFunction;
 pub use joint::{ConstraintRow, Equation, Nonlinear, Point, RowKind};
 
@@ -267,6 +269,11 @@ pub struct Model {
     pub gravity: Option<[f64; 2]>,
     /// Sensors.
     pub sensors: Vec<Sensor>,
+    /// The bodies that assembly from rough placements moved onto the
+    /// joints (`"solver": {"assemble": true}`), with how far; empty when
+    /// nothing moved (or the scene did not ask). [`Model::q0`] and the
+    /// beams' reference configurations are the assembled ones.
+    pub moved: Vec<Moved>,
 }
 
 impl Model {
@@ -327,6 +334,11 @@ impl Model {
             .iter()
             .map(|r| (r.joint, r.label))
             .chain(nonlinear)
+    }
+
+    /// The warning listing [`Model::moved`], or `None` when nothing moved.
+    pub fn assembly_warning(&self) -> Option<String> {
+        build::assemble::warning(&self.moved)
     }
 
     /// The first beam (by name): the reference body of the paper's scales;

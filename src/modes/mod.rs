@@ -506,7 +506,7 @@ fn linearisation(
     about: About,
     settings: &Settings,
 ) -> Result<Linearisation> {
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = system.model().assembly_warning().into_iter().collect();
     let mut u = system.initial_coordinates();
     let mut v = system.initial_velocities();
     let projection = integrator::consistent_initial_state(system, newton, 0.0, &mut u, &mut v)?;

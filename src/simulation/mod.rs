@@ -41,7 +41,9 @@ pub struct Run {
     pub max_constraint_violation: f64,
     /// Largest |chord strain| of any element over the run.
     pub max_strain: f64,
-    /// What the run changed in the scene's initial state, for the user.
+    /// What the run changed in the scene's initial state, for the user:
+    /// the bodies assembly moved ([`Model::assembly_warning`]), then the
+    /// projections onto the joints.
     pub warnings: Vec<String>,
 }
 
@@ -235,10 +237,11 @@ impl Simulation {
             &mut q,
             &mut v,
         )?;
-        let warnings = [(projection.position, 0), (projection.velocity, 1)]
+        let assembly = self.system.model().assembly_warning();
+        let projections = [(projection.position, 0), (projection.velocity, 1)]
             .into_iter()
-            .filter_map(|(p, order)| self.projection_warning(p, order))
-            .collect();
+            .filter_map(|(p, order)| self.projection_warning(p, order));
+        let warnings = assembly.into_iter().chain(projections).collect();
         let scales = self.system.scaling().scales;
         let mut recorder = Recorder::new(&self.system, steps + 1);
         let stats = integrator::integrate(

@@ -11,7 +11,9 @@ use crate::scene::{JointDef, PointJoint, Scene};
 /// Rejects joints whose points are far apart at the initial state (a typo,
 /// not an assembly tolerance): violations up to [`PROJECTION_LIMIT`] of the
 /// largest body's size (its longest beam or rigid radius of gyration) are
-/// projected away before a run, with a warning.
+/// projected away before a run, with a warning. The message suggests
+/// `"solver": {"assemble": true}`, which moves rough placements onto the
+/// joints before this check (see [`super::assemble`]).
 pub(super) fn check_assembly(
     scene: &Scene,
     rows: &[ConstraintRow],
@@ -49,7 +51,7 @@ pub(super) fn check_assembly(
             return Err(Error::invalid(
                 format!("joints[{j}].{field}"),
                 format!(
-                    "the joint is violated by {violation:.3e}{unit} at the initial state (limit {limit:.3e}{unit}, {PROJECTION_LIMIT} of the largest body's size {scale} m for positions): {fix}"
+                    "the joint is violated by {violation:.3e}{unit} at the initial state (limit {limit:.3e}{unit}, {PROJECTION_LIMIT} of the largest body's size {scale} m for positions): {fix}, or set \"solver\": {{\"assemble\": true}} to move the bodies onto the joints"
                 ),
             ));
         }

@@ -1,9 +1,11 @@
 //! `Scene -> Model`, by stage: value checks and body constants
 //! ([`validate`]), point resolution ([`resolve`]), joint lowering
-//! ([`joints`]), the joints' checks at the initial state ([`checks`]),
+//! ([`joints`]), assembly from rough placements when the scene asks for it
+//! ([`assemble`]), the joints' checks at the initial state ([`checks`]),
 //! loads ([`loads`]), force elements ([`forces`]) and sensors
 //! ([`sensors`]).
 
+pub(super) mod assemble;
 mod checks;
 mod forces;
 mod joints;
@@ -35,6 +37,22 @@ pub const MAX_ELEMENTS: usize = 100_000;
 /// coordinates are its reference mesh, filled in from the beam).
 type Start = (Vec<f64>, Vec<f64>);
 
+/// Writes `beam`'s straight reference configuration into its coordinates
+/// of `q`: node `i` at `start + s_i u` with the unit slope `u`.
+fn reference_mesh(beam: &super::Beam, q: &mut [f64]) {
+    let (l, u) = (beam.element.length, beam.direction);
+    for node in 0..=beam.elements {
+        let d = beam.node_dof(node);
+        let s = node as f64 * l;
+        q[d..d + 4].copy_from_slice(&[
+            beam.start[0] + s * u[0],
+            beam.start[1] + s * u[1],
+            u[0],
+            u[1],
+        ]);
+    }
+}
+
 /// The nodal velocities of `beam` in the rigid motion at velocity `v`
 /// (m/s) of its first node and angular velocity `w` (rad/s): a node at
 /// `r` moves at `v + w k x (r - start)`, its unit slope `u` at `w k x u`.
@@ -56,8 +74,9 @@ fn beam_rigid_motion(beam: &super::Beam, v: [f64; 2], w: f64) -> Vec<f64> {
 impl Model {
     /// Validates `scene` (all but its `solver` section, which
     /// [`crate::simulation::Settings`] validates; its `strain_limit` and
-    /// `end_time` bound the model's states and time functions) and builds
-    /// the model.
+    /// `end_time` bound the model's states and time functions, and its
+    /// `assemble` moves rough placements onto the joints, see
+    /// [`Model::moved`]) and builds the model.
     pub fn from_scene(scene: &Scene) -> Result<Self> {
         Self::from_scene_with(scene, &TimeLaws::new())
     }
@@ -72,6 +91,9 @@ impl Model {
         let (mut beams, mut rigids, mut masses) = (Vec::new(), Vec::new(), Vec::new());
         let mut offset = 0;
         let mut start: Vec<(usize, Start)> = vec![];
+        // Each beam's initial rigid motion: its first node's velocity and
+        // its angular velocity, applied once assembly has placed it.
+        let mut beam_motions = Vec::new();
         for (name, def) in &scene.bodies {
             let loc = format!("bodies.{name}");
             match def {
@@ -86,7 +108,7 @@ impl Model {
                         &format!("{loc}.angular_velocity"),
                         angular_velocity.unwrap_or(0.0),
                     )?;
-                    start.push((offset, (Vec::new(), beam_rigid_motion(&b, v, w))));
+                    beam_motions.push((v, w));
                     offset += b.ndof();
                     beams.push(b);
                 }
@@ -132,38 +154,50 @@ impl Model {
             }
         }
         let mut q0 = vec![0.0; offset];
-        let mut length_factor = vec![1.0; offset];
-        for b in &beams {
-            let (l, u) = (b.element.length, b.direction);
-            for node in 0..=b.elements {
-                let d = b.node_dof(node);
-                let s = node as f64 * l;
-                q0[d..d + 4].copy_from_slice(&[
-                    b.start[0] + s * u[0],
-                    b.start[1] + s * u[1],
-                    u[0],
-                    u[1],
-                ]);
-                length_factor[d + 2] = l;
-                length_factor[d + 3] = l;
-            }
-        }
         let mut v0 = vec![0.0; offset];
         for (o, (x, v)) in &start {
             q0[*o..*o + x.len()].copy_from_slice(x);
             v0[*o..*o + v.len()].copy_from_slice(v);
         }
+        for b in &beams {
+            reference_mesh(b, &mut q0);
+        }
+        // A joint's points are checked against the largest body, not the
+        // whole scene: a pin misplaced by a link of a long chain is a typo.
+        let scale = super::largest_body(&beams, &rigids);
+        let (rows, nonlinear) =
+            joints::joints(scene, &Resolver::new(&beams, &rigids, &masses), &q0, laws)?;
+        let moved = if scene.solver.assemble {
+            let size = super::characteristic_length(&beams, &rigids, &masses, &q0);
+            let placement = assemble::Placement {
+                beams: &mut beams,
+                rigids: &rigids,
+                masses: &masses,
+                rows: &rows,
+                nonlinear: &nonlinear,
+                joints: &scene.joints,
+                size,
+            };
+            assemble::assemble(placement, &mut q0)?
+        } else {
+            Vec::new()
+        };
+        let mut length_factor = vec![1.0; offset];
+        for (b, &(v, w)) in beams.iter().zip(&beam_motions) {
+            v0[b.offset..b.offset + b.ndof()].copy_from_slice(&beam_rigid_motion(b, v, w));
+            for node in 0..=b.elements {
+                let d = b.node_dof(node);
+                length_factor[d + 2] = b.element.length;
+                length_factor[d + 3] = b.element.length;
+            }
+        }
         for r in &rigids {
             length_factor[r.offset + 2] = r.radius();
         }
         let angles: Vec<usize> = rigids.iter().map(|r| r.offset + 2).collect();
-        let res = Resolver::new(&beams, &rigids, &masses);
-        // A joint's points are checked against the largest body, not the
-        // whole scene: a pin misplaced by a link of a long chain is a typo.
-        let scale = super::largest_body(&beams, &rigids);
-        let (rows, nonlinear) = joints::joints(scene, &res, &q0, laws)?;
         check_assembly(scene, &rows, &nonlinear, &q0, scale)?;
         check_rank(&rows, &nonlinear, &q0, &angles, scale)?;
+        let res = Resolver::new(&beams, &rigids, &masses);
         // Zero gravity is no gravity: no force vector, no gravity pass.
         let gravity = scene
             .gravity
@@ -191,6 +225,7 @@ impl Model {
             forces,
             gravity,
             sensors,
+            moved,
         })
     }
 
