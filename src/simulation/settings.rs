@@ -79,7 +79,9 @@ fn method(s: &SolverDef) -> Result<Method> {
 
 impl Settings {
     /// Validates a scene's solver section (every field, with its path in
-    /// the errors) and converts it.
+    /// the errors) and converts it. Its `strain_limit` and `assemble` are
+    /// the model's, read by [`crate::Model::from_scene`]: the bound on its
+    /// states, and the assembly of its initial placement.
     pub fn from_def(s: &SolverDef) -> Result<Self> {
         positive("solver.end_time", s.end_time)?;
         positive("solver.step", s.step)?;
