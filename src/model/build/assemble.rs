@@ -570,3 +570,85 @@ pub(super) fn assemble(p: Placement, q0: &mut [f64]) -> Result<Vec<Moved>> {
     q0.copy_from_slice(&solution.q);
     Ok(moved)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Model;
+    use crate::scene::Scene;
+
+    /// A crank, a two-element beam pinned to it at node 0 and welded to a
+    /// rocker at its last node (a slope-along-axis cross product), a point
+    /// mass pinned at `s = 0.3` inside the beam and sliding on a ground
+    /// line, and an angle driver: every kind of equation and mover.
+    fn model() -> Model {
+        let text = r#"{
+          "bodies": {
+            "crank": {"type": "rigid", "position": [0.1, 0.0], "angle": 0.0, "mass": 1.0, "inertia": 0.01},
+            "beam": {"type": "ancf_beam", "start": [0.2, 0.0], "end": [1.0, 0.6], "elements": 2,
+                     "density": 7850.0, "youngs_modulus": 2e11, "section": {"circle": 0.01}},
+            "rocker": {"type": "rigid", "position": [1.3, 0.6], "angle": 1.5707963267948966, "mass": 1.0, "inertia": 0.03},
+            "ball": {"type": "point_mass", "position": [0.44, 0.18], "mass": 0.5}
+          },
+          "joints": [
+            {"type": "revolute", "body": "crank", "point": [-0.1, 0.0], "ground": [0.0, 0.0]},
+            {"type": "driver", "body": "crank", "coordinate": "angle", "speed": 1.0},
+            {"type": "revolute", "body": "beam", "node": 0, "to": {"body": "crank", "point": [0.1, 0.0]}},
+            {"type": "weld", "body": "beam", "node": -1, "to": {"body": "rocker", "point": [0.0, 0.3]}},
+            {"type": "revolute", "body": "ball", "to": {"body": "beam", "s": 0.3}},
+            {"type": "prismatic", "body": "ball", "ground": [0.0, 0.18], "axis": [1.0, 0.0]}
+          ]
+        }"#;
+        Model::from_scene(&Scene::from_json(text).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn the_jacobian_is_the_residuals_derivative() {
+        let mut model = model();
+        let (rows, nonlinear) = (model.rows.clone(), model.nonlinear.clone());
+        let q0 = model.q0.clone();
+        let size = model.characteristic_length();
+        let p = Placement {
+            beams: &mut model.beams,
+            rigids: &model.rigids,
+            masses: &model.point_masses,
+            rows: &rows,
+            nonlinear: &nonlinear,
+            joints: &[],
+            size,
+        };
+        let problem = Problem::new(&p, &q0);
+        assert_eq!(
+            (problem.m, problem.n),
+            (2 + 1 + 2 + 3 + 2 + 1, 3 + 3 + 3 + 2)
+        );
+        // Away from the placement, every body moved and turned.
+        let z: Vec<f64> = (0..problem.n)
+            .map(|k| 0.01 * (k as f64 + 1.0).sin())
+            .collect();
+        let mut q = q0.clone();
+        let mut placed = vec![([0.0; 2], [0.0; 2]); 1];
+        problem.place(&z, &mut q, &mut placed);
+        let mut jac = DMatrix::zeros(problem.m, problem.n);
+        problem.jacobian(&q, &placed, &mut Evaluation::new(), &mut jac);
+        // Central differences in the weighted unknowns y = W^(1/2) z:
+        // truncation h^2 |Phi'''| ~ 1e-10, round-off eps / h ~ 1e-11.
+        let h = 1e-5;
+        let (mut plus, mut minus) = (DVector::zeros(problem.m), DVector::zeros(problem.m));
+        for m in &problem.movers {
+            for k in 0..m.width() {
+                let column = m.column + k;
+                let dz = if k == 2 { h / m.radius } else { h };
+                for (sign, phi) in [(1.0, &mut plus), (-1.0, &mut minus)] {
+                    let mut zk = z.clone();
+                    zk[column] += sign * dz;
+                    problem.place(&zk, &mut q, &mut placed);
+                    problem.residual(&q, phi);
+                }
+                let fd = (&plus - &minus) / (2.0 * h);
+                let error = (fd - jac.column(column)).amax();
+                assert!(error < 1e-8, "column {column}: {error:e}");
+            }
+        }
+    }
+}
