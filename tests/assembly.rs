@@ -418,3 +418,28 @@ fn the_shipped_rough_four_bar_runs_from_the_command_line_with_the_warning() {
         "{report:#}"
     );
 }
+
+#[test]
+fn redundant_joints_assemble_and_are_then_rejected_as_redundant() {
+    // A parallelogram with a third crank (redundant, but consistent), its
+    // coupler placed 3 cm right and 2 cm up: J J^T is singular, the
+    // regularised steps still close the loops, and the rank check names
+    // the redundant pin as without the flag.
+    let up = PI / 2.0;
+    let crank = |x: f64| json!({"type": "rigid", "position": [x, 0.25], "angle": up, "mass": 1.0, "inertia": 0.25 / 12.0});
+    let ground = |body: &str, x: f64| json!({"type": "revolute", "body": body, "point": [-0.25, 0.0], "ground": [x, 0.0]});
+    let pin = |x: f64, to: &str| json!({"type": "revolute", "body": "coupler", "point": [x, 0.0], "to": {"body": to, "point": [0.25, 0.0]}});
+    let v = json!({
+        "bodies": {"c1": crank(0.0), "c2": crank(1.0), "c3": crank(0.5),
+                   "coupler": {"type": "rigid", "position": [0.53, 0.52], "angle": 0.0, "mass": 1.0, "inertia": 1.0 / 12.0}},
+        "joints": [ground("c1", 0.0), ground("c2", 1.0), pin(-0.5, "c1"), pin(0.5, "c2"),
+                   ground("c3", 0.5), pin(0.0, "c3")],
+        "solver": {"assemble": true},
+    });
+    let e = Model::from_scene(&Scene::from_json(&v.to_string()).unwrap()).unwrap_err();
+    let Error::OverConstrained { location, message } = &e else {
+        panic!("{e:?}");
+    };
+    assert_eq!(location, "joints[5]", "{e}");
+    assert!(message.contains("redundant"), "{e}");
+}
