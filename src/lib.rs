@@ -69,9 +69,10 @@
 //! # Ok::<(), flexmb::Error>(())
 //! ```
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod assembly;
+pub mod builder;
 pub mod element;
 pub mod error;
 pub mod integrator;
@@ -79,6 +80,7 @@ pub mod linalg;
 pub mod model;
 pub mod modes;
 pub mod output;
+pub mod prelude;
 #[cfg(feature = "report")]
 pub mod report;
 pub mod samples;

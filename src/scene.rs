@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, positive};
 
 /// A whole scene: bodies, joints, loads, sensors and solver settings.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -200,6 +200,13 @@ pub struct BeamDampingDef {
     pub bending: f64,
 }
 
+impl BeamDampingDef {
+    /// Axial damping `axial` (N s) and bending damping `bending` (N m^2 s).
+    pub fn new(axial: f64, bending: f64) -> Self {
+        Self { axial, bending }
+    }
+}
+
 impl BodyDef {
     /// A beam of the paper's linear stiffness model between `start` and
     /// `end` (m), of `elements` equal elements, `density` (kg/m^3),
@@ -224,6 +231,15 @@ impl BodyDef {
             reduced_integration: false,
             velocity: None,
             angular_velocity: None,
+        }
+    }
+
+    /// A point mass at rest at `position` (m) of `mass` (kg).
+    pub fn point_mass(position: [f64; 2], mass: f64) -> Self {
+        BodyDef::PointMass {
+            position,
+            mass,
+            velocity: None,
         }
     }
 
@@ -257,6 +273,61 @@ pub struct SectionDef {
     pub second_moment: Option<f64>,
 }
 
+impl SectionDef {
+    /// A solid circle of diameter `d` (m).
+    pub fn circle(d: f64) -> Self {
+        Self {
+            circle: Some(d),
+            ..Self::default()
+        }
+    }
+
+    /// A solid rectangle `width` (m, out of the plane) by `height` (m, in
+    /// the plane, across the beam): `A = w h`, `I = w h^3 / 12`.
+    pub fn rectangle(width: f64, height: f64) -> Self {
+        Self::given(width * height, width * height.powi(3) / 12.0)
+    }
+
+    /// A section of given area `area` (m^2) and second moment of area
+    /// `second_moment` (m^4) about the axis normal to the plane.
+    pub fn given(area: f64, second_moment: f64) -> Self {
+        Self {
+            area: Some(area),
+            second_moment: Some(second_moment),
+            ..Self::default()
+        }
+    }
+
+    /// `(A, I)` (m^2, m^4), checked: one of the two forms, with finite
+    /// positive values; `location` (the section's scene path) names it in
+    /// errors.
+    pub fn constants(&self, location: &str) -> Result<(f64, f64)> {
+        match *self {
+            SectionDef {
+                circle: Some(d),
+                area: None,
+                second_moment: None,
+            } => {
+                let d = positive(&format!("{location}.circle"), d)?;
+                let pi = std::f64::consts::PI;
+                Ok((pi * d * d / 4.0, pi * d.powi(4) / 64.0))
+            }
+            SectionDef {
+                circle: None,
+                area: Some(a),
+                second_moment: Some(i),
+            } => Ok((
+                positive(&format!("{location}.area"), a)?,
+                positive(&format!("{location}.second_moment"), i)?,
+            )),
+            _ => Err(Error::invalid(
+                location,
+                r#"give either {"circle": diameter} or {"area": A, "second_moment": I}"#,
+            )),
+        }
+    }
+}
+
 /// A point of a named body: a beam node (`node` runs `0..=n`, `-1` is the
 /// last node), a beam point at arc length `s` (m, from the beam's start,
 /// through the element's shape functions), or a point of a rigid body in
@@ -275,6 +346,17 @@ pub struct NodeRef {
     /// Local point (rigid bodies).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point: Option<[f64; 2]>,
+}
+
+impl NodeRef {
+    /// The body `body` itself: a rigid body's centre of mass, a point
+    /// mass (a beam needs `node` or `s` besides).
+    pub fn new(body: impl Into<String>) -> Self {
+        Self {
+            body: body.into(),
+            ..Self::default()
+        }
+    }
 }
 
 /// A joint definition, tagged by `"type"`.
@@ -328,6 +410,17 @@ pub struct PointJoint {
     pub to: Option<NodeRef>,
 }
 
+impl PointJoint {
+    /// A joint at `body`'s centre of mass (rigid) or point mass; set
+    /// `node`, `s` or `point` for another point, and `ground` or `to`.
+    pub fn new(body: impl Into<String>) -> Self {
+        Self {
+            body: body.into(),
+            ..Self::default()
+        }
+    }
+}
+
 /// A prismatic joint (slider): the point of `body` (`node`, `s` or
 /// `point`, as in [`PointJoint`]) stays on the line through `ground` (a
 /// ground point) or through the point `to` of a rigid body, along `axis`
@@ -364,6 +457,24 @@ pub struct PrismaticJoint {
 
 fn yes() -> bool {
     true
+}
+
+impl PrismaticJoint {
+    /// `body`'s centre of mass (rigid) or point mass sliding along `axis`
+    /// (any non-zero length), its rotation locked; set the line's
+    /// `ground` point or `to`.
+    pub fn new(body: impl Into<String>, axis: [f64; 2]) -> Self {
+        Self {
+            body: body.into(),
+            node: None,
+            s: None,
+            point: None,
+            ground: None,
+            to: None,
+            axis,
+            lock_rotation: true,
+        }
+    }
 }
 
 /// The coordinate a driver prescribes.
@@ -406,6 +517,22 @@ pub struct DriverDef {
     /// The prescribed value as a time function.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub function: Option<FunctionDef>,
+}
+
+impl DriverDef {
+    /// A driver of `body`'s `coordinate`; set exactly one of `speed`,
+    /// `polynomial` and `function`.
+    pub fn new(body: impl Into<String>, coordinate: Coordinate) -> Self {
+        Self {
+            body: body.into(),
+            node: None,
+            coordinate,
+            relative_to: None,
+            speed: None,
+            polynomial: None,
+            function: None,
+        }
+    }
 }
 
 /// A function of time, externally tagged:
@@ -460,6 +587,19 @@ fn one() -> f64 {
     1.0
 }
 
+impl SineDef {
+    /// `sin(2 pi frequency t)`, `frequency` in Hz: phase 0, amplitude 1,
+    /// offset 0.
+    pub fn new(frequency: f64) -> Self {
+        Self {
+            frequency,
+            phase: 0.0,
+            amplitude: 1.0,
+            offset: 0.0,
+        }
+    }
+}
+
 /// A quintic move `y0 + (y1 - y0) (10 s^3 - 15 s^4 + 6 s^5)`,
 /// `s = (t - t0) / (t1 - t0)`, held outside `[t0, t1]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -473,6 +613,13 @@ pub struct SmoothStepDef {
     pub from: f64,
     /// Value after `t1`.
     pub to: f64,
+}
+
+impl SmoothStepDef {
+    /// The move from `from` at `t0` (s) to `to` at `t1` (s).
+    pub fn new(t0: f64, t1: f64, from: f64, to: f64) -> Self {
+        Self { t0, t1, from, to }
+    }
 }
 
 /// A load definition, tagged by `"type"`. Every load may carry `"time"`,
@@ -514,6 +661,18 @@ pub struct PointLoadDef {
     pub time: Option<FunctionDef>,
 }
 
+impl PointLoadDef {
+    /// A constant `force` (N) at `body`'s centre of mass (rigid) or on a
+    /// point mass; set `node`, `s` or `point` for another point.
+    pub fn new(body: impl Into<String>, force: [f64; 2]) -> Self {
+        Self {
+            body: body.into(),
+            force,
+            ..Self::default()
+        }
+    }
+}
+
 /// The fields of a torque load.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -527,6 +686,17 @@ pub struct TorqueDef {
     pub time: Option<FunctionDef>,
 }
 
+impl TorqueDef {
+    /// A constant `torque` (N m, counter-clockwise) on the rigid `body`.
+    pub fn new(body: impl Into<String>, torque: f64) -> Self {
+        Self {
+            body: body.into(),
+            torque,
+            time: None,
+        }
+    }
+}
+
 /// The fields of a distributed load.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -538,6 +708,17 @@ pub struct DistributedLoadDef {
     /// Time factor.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time: Option<FunctionDef>,
+}
+
+impl DistributedLoadDef {
+    /// A constant `force_per_length` (N/m) along the beam `body`.
+    pub fn new(body: impl Into<String>, force_per_length: [f64; 2]) -> Self {
+        Self {
+            body: body.into(),
+            force_per_length,
+            time: None,
+        }
+    }
 }
 
 /// A force element, tagged by `"type"`.
@@ -588,6 +769,18 @@ pub struct SpringDamperDef {
     pub rest_length: Option<f64>,
 }
 
+impl SpringDamperDef {
+    /// A spring-damper from `body`'s centre of mass (rigid) or point mass,
+    /// of zero stiffness and damping; set the point, `ground` or `to`,
+    /// `stiffness` and `damping`.
+    pub fn new(body: impl Into<String>) -> Self {
+        Self {
+            body: body.into(),
+            ..Self::default()
+        }
+    }
+}
+
 /// The fields of a rotational spring-damper.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -606,6 +799,17 @@ pub struct RotationalSpringDamperDef {
     /// Rest angle (rad); default the initial relative angle.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rest_angle: Option<f64>,
+}
+
+impl RotationalSpringDamperDef {
+    /// A torsional spring-damper on the rigid `body`'s angle to the
+    /// ground, of zero stiffness and damping.
+    pub fn new(body: impl Into<String>) -> Self {
+        Self {
+            body: body.into(),
+            ..Self::default()
+        }
+    }
 }
 
 /// What a sensor records: `{"body": name, "node": i}` (or `"s"`,
@@ -833,12 +1037,26 @@ impl Default for NewmarkDef {
     }
 }
 
+impl NewmarkDef {
+    /// Newmark's `beta` and `gamma`.
+    pub fn new(beta: f64, gamma: f64) -> Self {
+        Self { beta, gamma }
+    }
+}
+
 /// HHT-alpha parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HhtDef {
     /// `alpha in [-1/3, 0]`; more negative damps more.
     pub alpha: f64,
+}
+
+impl HhtDef {
+    /// HHT with `alpha` in `[-1/3, 0]`.
+    pub fn new(alpha: f64) -> Self {
+        Self { alpha }
+    }
 }
 
 /// Generalized-alpha parameter.
@@ -848,6 +1066,13 @@ pub struct GeneralizedAlphaDef {
     /// Spectral radius at infinite `omega h`, in `[0, 1]`; smaller damps
     /// the high frequencies more (1: none).
     pub rho_inf: f64,
+}
+
+impl GeneralizedAlphaDef {
+    /// Generalized-alpha with the spectral radius `rho_inf` in `[0, 1]`.
+    pub fn new(rho_inf: f64) -> Self {
+        Self { rho_inf }
+    }
 }
 
 /// Solver settings; every field has a documented default.

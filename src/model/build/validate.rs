@@ -1,15 +1,13 @@
 //! Value checks and the bodies' constants: every number a scene gives is
 //! checked here (finite, positive, in range) with the field it came from.
 
-use std::f64::consts::PI;
-
 use super::MAX_ELEMENTS;
 use crate::error::{Error, Result};
 pub(super) use crate::error::{finite, positive};
 use crate::model::cable::CableElement;
 use crate::model::shape;
 use crate::model::{AncfElement, Beam, BeamDamping, Formulation};
-use crate::scene::{BeamDampingDef, BodyDef, FormulationDef, SectionDef};
+use crate::scene::{BeamDampingDef, BodyDef, FormulationDef};
 
 /// A finite value >= 0 (a stiffness or damping that may be absent).
 pub(super) fn non_negative(location: &str, value: f64) -> Result<f64> {
@@ -31,32 +29,6 @@ pub(super) fn finite2(location: &str, v: [f64; 2]) -> Result<[f64; 2]> {
             location,
             format!("must be finite, got {v:?}"),
         ))
-    }
-}
-
-/// `(A, I)` of a section (m^2, m^4).
-fn section(location: &str, s: &SectionDef) -> Result<(f64, f64)> {
-    match *s {
-        SectionDef {
-            circle: Some(d),
-            area: None,
-            second_moment: None,
-        } => {
-            let d = positive(&format!("{location}.circle"), d)?;
-            Ok((PI * d * d / 4.0, PI * d.powi(4) / 64.0))
-        }
-        SectionDef {
-            circle: None,
-            area: Some(a),
-            second_moment: Some(i),
-        } => Ok((
-            positive(&format!("{location}.area"), a)?,
-            positive(&format!("{location}.second_moment"), i)?,
-        )),
-        _ => Err(Error::invalid(
-            location,
-            r#"give either {"circle": diameter} or {"area": A, "second_moment": I}"#,
-        )),
     }
 }
 
@@ -94,7 +66,7 @@ pub(super) fn beam(name: &str, def: &BodyDef, offset: usize, strain_limit: f64) 
     }
     let rho = positive(&format!("{loc}.density"), *density)?;
     let e = positive(&format!("{loc}.youngs_modulus"), *youngs_modulus)?;
-    let (a, i) = section(&format!("{loc}.section"), sec)?;
+    let (a, i) = sec.constants(&format!("{loc}.section"))?;
     let damping = match damping {
         Some(BeamDampingDef { axial, bending }) => Some(BeamDamping {
             axial: non_negative(&format!("{loc}.damping.axial"), *axial)?,
