@@ -499,7 +499,7 @@ impl SceneBuilder {
     /// let bar = b.add(BarBuilder::with_mass([0.0, 0.0], [1.0, 0.0], 1.0).angular_velocity(1.0));
     /// b.revolute(bar.centre(), Ground.at([0.5, 0.0]));
     /// b.sensor_of("angle", bar.centre(), Quantity::Angle).end_time(0.5);
-    /// let angle = simulation::run(&b.build()?)?.trajectory.sensor("angle").unwrap().last().unwrap()[0];
+    /// let angle = *simulation::run(&b.build()?)?.trajectory.channel("angle").unwrap().last().unwrap();
     /// assert!((angle - 0.5).abs() < 1e-9); // 1 rad/s for 0.5 s
     /// # Ok::<(), flexmb::Error>(())
     /// ```
@@ -521,7 +521,7 @@ impl SceneBuilder {
     /// let mut b = SceneBuilder::new();
     /// b.add(PointMassBuilder::new([0.0, 0.0], 2.0).velocity([3.0, 0.0]));
     /// b.energy_sensor("kinetic", EnergyKind::Kinetic).end_time(0.01);
-    /// let ke = simulation::run(&b.build()?)?.trajectory.sensor("kinetic").unwrap()[0][0];
+    /// let ke = simulation::run(&b.build()?)?.trajectory.channel("kinetic").unwrap()[0];
     /// assert!((ke - 9.0).abs() < 1e-12); // m v^2 / 2
     /// # Ok::<(), flexmb::Error>(())
     /// ```
@@ -552,13 +552,14 @@ impl SceneBuilder {
     /// ```
     /// use flexmb::prelude::*;
     ///
+    /// // Thrown up at 1 m/s from rest length: tension -10 sin(10 t) N.
     /// let mut b = SceneBuilder::new();
-    /// let ball = b.add(PointMassBuilder::new([0.0, -1.0], 1.0));
+    /// let ball = b.add(PointMassBuilder::new([0.0, -1.0], 1.0).velocity([0.0, 1.0]));
     /// let spring = b.spring_damper(ball.point(), Ground.at([0.0, 0.0]), 100.0, 0.0);
-    /// b.force_sensor("tension", spring).gravity([0.0, -10.0]);
-    /// let eq = simulation::solve_static(&b.build()?)?;
-    /// let t = eq.values.iter().find(|(n, _)| n == "tension").unwrap().1;
-    /// assert!((t - 10.0).abs() < 1e-9); // the spring holds the weight
+    /// b.force_sensor("tension", spring).end_time(std::f64::consts::PI / 20.0).step(1e-4);
+    /// let run = simulation::run(&b.build()?)?;
+    /// let t = *run.trajectory.channel("tension").unwrap().last().unwrap();
+    /// assert!((t + 10.0).abs() < 1e-3); // a quarter period: the largest compression
     /// # Ok::<(), flexmb::Error>(())
     /// ```
     pub fn force_sensor(&mut self, name: &str, force: ForceHandle) -> &mut Self {
