@@ -2,79 +2,20 @@
 //! carrying a flexible steel beam on its free end (a flexible double
 //! pendulum). Run: `cargo run --release --example custom_mechanism`
 
-use std::collections::BTreeMap;
-
-use flexmb::scene::{
-    BodyDef, HhtDef, JointDef, NodeRef, PointJoint, Scene, SectionDef, SensorDef, SolverDef,
-};
-use flexmb::simulation;
+use flexmb::prelude::*;
 
 fn main() -> flexmb::Result<()> {
-    let link_end = [0.5, 0.0]; // the link lies along +x, pinned at the origin
-    let bodies = BTreeMap::from([
-        (
-            "link".to_string(),
-            // A 0.5 m uniform link of 1 kg: J = m l^2 / 12.
-            BodyDef::rigid([0.25, 0.0], 0.0, 1.0, 1.0 * 0.5 * 0.5 / 12.0),
-        ),
-        (
-            "beam".to_string(),
-            BodyDef::ancf_beam(
-                link_end,
-                [1.5, 0.0],
-                8,
-                7850.0,
-                2.1e9,
-                SectionDef {
-                    circle: Some(0.02),
-                    ..SectionDef::default()
-                },
-            ),
-        ),
-    ]);
-    let point = |body: &str, node: Option<i64>, point: Option<[f64; 2]>| NodeRef {
-        body: body.into(),
-        node,
-        point,
-        ..NodeRef::default()
-    };
-    let scene = Scene {
-        gravity: Some([0.0, -9.81]),
-        bodies,
-        joints: vec![
-            JointDef::Revolute(PointJoint {
-                body: "link".into(),
-                point: Some([-0.25, 0.0]),
-                ground: Some([0.0, 0.0]),
-                ..PointJoint::default()
-            }),
-            JointDef::Revolute(PointJoint {
-                body: "beam".into(),
-                node: Some(0),
-                to: Some(point("link", None, Some([0.25, 0.0]))),
-                ..PointJoint::default()
-            }),
-        ],
-        loads: vec![],
-        forces: vec![],
-        sensors: BTreeMap::from([
-            (
-                "elbow".to_string(),
-                SensorDef::Node(point("link", None, Some([0.25, 0.0]))),
-            ),
-            (
-                "tip".to_string(),
-                SensorDef::Node(point("beam", Some(-1), None)),
-            ),
-        ]),
-        solver: SolverDef {
-            end_time: 1.0,
-            step: 1e-3,
-            hht: Some(HhtDef { alpha: -0.1 }),
-            ..SolverDef::default()
-        },
-        reference: None,
-    };
+    let mut b = SceneBuilder::new();
+    // A 0.5 m uniform link of 1 kg along +x (J = m l^2 / 12), pinned at the origin.
+    let link = b.add(BarBuilder::with_mass([0.0, 0.0], [0.5, 0.0], 1.0).name("link"));
+    // A 1 m beam of 8 elements on its free end: density 7850 kg/m^3, E = 2.1 GPa.
+    let (soft_steel, rod) = (Material::new(7850.0, 2.1e9), SectionDef::circle(0.02));
+    let beam = b.add(BeamBuilder::new([0.5, 0.0], [1.5, 0.0], 8, soft_steel, rod).name("beam"));
+    b.revolute(link.start(), Ground.at([0.0, 0.0]));
+    b.revolute(beam.start(), link.end());
+    b.sensor("elbow", link.end()).sensor("tip", beam.end());
+    b.gravity([0.0, -9.81]).end_time(1.0).step(1e-3).hht(-0.1);
+    let scene = b.build()?;
     let run = simulation::run(&scene)?;
     let (elbow, tip) = (
         run.trajectory.sensor("elbow").unwrap(),
