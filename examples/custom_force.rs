@@ -10,11 +10,9 @@
 //! to the Newton tolerance, and both follow the closed form to the
 //! integrator's O(h^2) error.
 
-use std::collections::BTreeMap;
-
 use flexmb::element::user::{Attach, ForceLaw};
-use flexmb::scene::{BodyDef, GeneralizedAlphaDef, NodeRef, Quantity, Scene, SensorDef, SolverDef};
-use flexmb::simulation::{Run, Simulation};
+use flexmb::prelude::*;
+use flexmb::simulation::Simulation;
 
 /// Quadratic drag on one point, with or without its analytic Jacobian.
 struct Drag {
@@ -29,10 +27,7 @@ impl ForceLaw for Drag {
     }
 
     fn attachments(&self) -> Vec<Attach> {
-        vec![Attach::Point(NodeRef {
-            body: "ball".into(),
-            ..NodeRef::default()
-        })]
+        vec![Attach::Point(NodeRef::new("ball"))]
     }
 
     fn forces(&self, _t: f64, _y: &[f64], v: &[f64], f: &mut [f64]) {
@@ -73,39 +68,16 @@ const MASS: f64 = 1.0;
 const G: f64 = 9.81;
 const C: f64 = 0.05;
 
-fn scene() -> Scene {
-    let ball = NodeRef {
-        body: "ball".into(),
-        ..NodeRef::default()
-    };
-    Scene {
-        gravity: Some([0.0, -G]),
-        bodies: BTreeMap::from([(
-            "ball".to_string(),
-            BodyDef::PointMass {
-                position: [0.0, 0.0],
-                mass: MASS,
-                velocity: None,
-            },
-        )]),
-        sensors: BTreeMap::from([
-            ("ball".to_string(), SensorDef::Node(ball.clone())),
-            (
-                "speed".to_string(),
-                SensorDef::Quantity {
-                    at: ball,
-                    quantity: Quantity::Velocity,
-                },
-            ),
-        ]),
-        solver: SolverDef {
-            end_time: 3.0,
-            step: 1e-3,
-            generalized_alpha: Some(GeneralizedAlphaDef { rho_inf: 0.9 }),
-            ..SolverDef::default()
-        },
-        ..Scene::default()
-    }
+fn scene() -> Result<Scene> {
+    let mut b = SceneBuilder::new();
+    let ball = b.add(PointMassBuilder::new([0.0, 0.0], MASS).name("ball"));
+    b.sensor("ball", ball.point());
+    b.sensor_of("speed", ball.point(), Quantity::Velocity);
+    b.gravity([0.0, -G])
+        .end_time(3.0)
+        .step(1e-3)
+        .generalized_alpha(0.9);
+    b.build()
 }
 
 /// The largest drop and speed errors (m, m/s) against the closed form.
@@ -130,7 +102,7 @@ fn main() -> flexmb::Result<()> {
     let mut last = None;
     for analytic in [true, false] {
         let law = Box::new(Drag { c: C, analytic });
-        let run = Simulation::with_force_laws(&scene(), vec![law])?.run()?;
+        let run = Simulation::with_force_laws(&scene()?, vec![law])?.run()?;
         let (drop, speed) = errors(&run);
         let final_speed = -run.trajectory.velocity("speed").unwrap().last().unwrap()[1];
         println!(

@@ -7,57 +7,26 @@
 //! 1e-6 at the largest load.
 //! Run: `cargo run --release --example elastica`
 
-use std::collections::BTreeMap;
-
-use flexmb::scene::{
-    BodyDef, FormulationDef, JointDef, LoadDef, NodeRef, PointLoadDef, Scene, SectionDef, SensorDef,
-};
-use flexmb::{samples, simulation};
+use flexmb::prelude::*;
+use flexmb::samples;
 
 /// The clamped unit cantilever (EI = 1 N m^2) of `n` elements under the
 /// tip load `load` (N), in `formulation`.
-fn scene(n: usize, load: f64, formulation: FormulationDef) -> Scene {
-    let mut beam = BodyDef::ancf_beam(
-        [0.0, 0.0],
-        [1.0, 0.0],
-        n,
-        1000.0,
-        1e8,
-        SectionDef {
-            area: Some(0.1),
-            second_moment: Some(1e-8),
-            ..SectionDef::default()
-        },
-    );
-    if let BodyDef::AncfBeam { formulation: f, .. } = &mut beam {
-        *f = formulation;
-    }
-    let mut scene = Scene {
-        bodies: BTreeMap::from([("beam".to_string(), beam)]),
-        joints: vec![JointDef::Clamp {
-            body: "beam".into(),
-            node: 0,
-        }],
-        loads: vec![LoadDef::Point(PointLoadDef {
-            body: "beam".into(),
-            node: Some(-1),
-            force: [0.0, -load],
-            ..PointLoadDef::default()
-        })],
-        sensors: BTreeMap::from([(
-            "tip".to_string(),
-            SensorDef::Node(NodeRef {
-                body: "beam".into(),
-                node: Some(-1),
-                ..NodeRef::default()
-            }),
-        )]),
-        ..Scene::default()
-    };
+fn scene(n: usize, load: f64, formulation: FormulationDef) -> Result<Scene> {
+    let mut b = SceneBuilder::new();
+    let (material, section) = (Material::new(1000.0, 1e8), SectionDef::given(0.1, 1e-8));
+    let beam = BeamBuilder::new([0.0, 0.0], [1.0, 0.0], n, material, section);
+    let beam = b.add(beam.formulation(formulation).name("beam"));
+    b.clamp(beam.start());
+    b.point_load(beam.end(), [0.0, -load]);
+    b.sensor("tip", beam.end());
     // The strain limit guards the small-strain linear model's dynamics;
     // these strains are 1e-6.
-    scene.solver.strain_limit = 1.0;
-    scene
+    b.solver(SolverDef {
+        strain_limit: 1.0,
+        ..SolverDef::default()
+    });
+    b.build()
 }
 
 fn main() -> flexmb::Result<()> {
@@ -81,7 +50,7 @@ fn main() -> flexmb::Result<()> {
         {
             let mut previous = f64::INFINITY;
             for n in [5, 10, 20, 40] {
-                let eq = simulation::solve_static(&scene(n, load, formulation))?;
+                let eq = simulation::solve_static(&scene(n, load, formulation)?)?;
                 let tip = eq.sensor("tip").unwrap();
                 let q = &eq.q;
                 // The tip slope's angle from the last node's slope.
