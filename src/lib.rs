@@ -11,6 +11,9 @@
 //! Shabana (2000), as in Kim et al. (2017), *Non-dimensional analysis of a
 //! two-dimensional beam using a linear stiffness matrix in ANCF*.
 //!
+//! Scenes come from JSON files ([`scene`]) or from Rust through the
+//! [`builder`] (`use flexmb::prelude::*;`), which fills the same types.
+//!
 //! ## Equations
 //! Every body, force element and load is an [`element::Element`]; with the
 //! joints they assemble the augmented index-3 DAE

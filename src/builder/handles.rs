@@ -27,18 +27,22 @@ impl Ground {
     /// # Ok::<(), flexmb::Error>(())
     /// ```
     pub fn at(self, point: [f64; 2]) -> Point {
-        Point {
-            body: None,
-            place: Place::Ground(point),
-        }
+        Point(Where::Ground(point))
     }
 }
 
 /// Where a point is, before the builder turns it into scene fields.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) enum Place {
+enum Where {
     /// A ground point (m).
     Ground([f64; 2]),
+    /// A point of the body of this name.
+    Body(String, Place),
+}
+
+/// Where on its body a point is.
+#[derive(Debug, Clone, PartialEq)]
+enum Place {
     /// A rigid body's centre of mass, or a point mass.
     Centre,
     /// A rigid body's local point (m).
@@ -60,10 +64,7 @@ pub(super) enum Place {
 /// A point of the ground or of a body, for joints, spring-dampers, loads
 /// and sensors. Made by [`Ground::at`] and the handles' methods.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Point {
-    pub(super) body: Option<String>,
-    pub(super) place: Place,
-}
+pub struct Point(Where);
 
 /// What a [`Point`] is in scene terms: a ground point or a body point.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,28 +77,24 @@ pub(super) enum Target {
 
 impl Point {
     fn on(body: &str, place: Place) -> Self {
-        Point {
-            body: Some(body.to_string()),
-            place,
-        }
+        Point(Where::Body(body.to_string(), place))
     }
 
     /// The scene reference of the point; `location` (e.g. `joints[2]`)
     /// names it in errors: a bar point off the bar, or a value that is
     /// not finite.
     pub(super) fn target(&self, location: &str) -> Result<Target> {
-        let Some(body) = &self.body else {
-            let Place::Ground(p) = self.place else {
-                unreachable!("only Ground::at makes body-less points")
-            };
-            for (k, x) in p.iter().enumerate() {
-                finite(&format!("{location}.ground[{k}]"), *x)?;
+        let (body, place) = match &self.0 {
+            Where::Ground(p) => {
+                for (k, x) in p.iter().enumerate() {
+                    finite(&format!("{location}.ground[{k}]"), *x)?;
+                }
+                return Ok(Target::Ground(*p));
             }
-            return Ok(Target::Ground(p));
+            Where::Body(body, place) => (body, place),
         };
         let mut r = NodeRef::new(body.clone());
-        match self.place {
-            Place::Ground(_) => unreachable!("ground points have no body"),
+        match *place {
             Place::Centre => {}
             Place::Local(p) => r.point = Some(p),
             Place::Along { d, length } => {

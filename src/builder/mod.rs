@@ -11,10 +11,11 @@
 //! never disagree (`scene.to_json()` writes the file). The scene is
 //! validated when it is built: the builder's own checks (a name given
 //! twice, a bar of zero length, a bar point off the bar, a point that
-//! cannot serve where it is used), then the model's and the solver
-//! settings' checks, the same a run makes. So `build()` returns
-//! `Result<Scene>`, and an error names the scene path of the value
-//! (`bodies.crank`, `joints[2]`), as for a file.
+//! cannot serve where it is used), then the checks a run makes first,
+//! [`Model::from_scene`]'s and [`Settings::from_def`]'s (only the step
+//! count, which needs the scales, is checked when a run is set up). So
+//! `build()` returns `Result<Scene>`, and an error names the scene path
+//! of the value (`bodies.crank`, `joints[2]`), as for a file.
 //!
 //! ```
 //! use flexmb::prelude::*;
@@ -240,8 +241,8 @@ impl SceneBuilder {
         self
     }
 
-    /// The scene, validated as a run validates it (see the module's
-    /// documentation); the first error met is returned. A scene whose
+    /// The scene, validated (see the module's documentation): the first
+    /// error met is returned. A scene whose
     /// functions name time laws written in Rust is built with
     /// [`SceneBuilder::build_with`].
     ///
