@@ -17,6 +17,17 @@ pub struct Material {
 
 impl Material {
     /// A material of `density` (kg/m^3) and `youngs_modulus` (Pa).
+    ///
+    /// ```
+    /// use flexmb::prelude::*;
+    ///
+    /// let mut b = SceneBuilder::new();
+    /// let titanium = Material::new(4430.0, 114e9);
+    /// b.add(BeamBuilder::new([0.0, 0.0], [1.0, 0.0], 2, titanium, SectionDef::circle(0.01)).name("rod"));
+    /// let scene = b.build()?;
+    /// assert!(matches!(scene.bodies["rod"], BodyDef::AncfBeam { density: 4430.0, youngs_modulus: 114e9, .. }));
+    /// # Ok::<(), flexmb::Error>(())
+    /// ```
     pub const fn new(density: f64, youngs_modulus: f64) -> Self {
         Self {
             density,

@@ -139,11 +139,28 @@ pub struct BarHandle {
 
 impl BarHandle {
     /// The bar's name in the scene.
+    ///
+    /// ```
+    /// use flexmb::prelude::*;
+    ///
+    /// let mut b = SceneBuilder::new();
+    /// let bar = b.add(BarBuilder::with_mass([0.0, 0.0], [1.0, 0.0], 1.0));
+    /// assert!(b.build()?.bodies.contains_key(bar.name()));
+    /// # Ok::<(), flexmb::Error>(())
+    /// ```
     pub fn name(&self) -> &str {
         &self.name
     }
 
     /// The bar's length (m).
+    ///
+    /// ```
+    /// use flexmb::prelude::*;
+    ///
+    /// let mut b = SceneBuilder::new();
+    /// let bar = b.add(BarBuilder::with_mass([0.0, 0.0], [3.0, 4.0], 1.0));
+    /// assert_eq!(bar.length(), 5.0);
+    /// ```
     pub fn length(&self) -> f64 {
         self.length
     }
@@ -247,11 +264,28 @@ pub struct BeamHandle {
 
 impl BeamHandle {
     /// The beam's name in the scene.
+    ///
+    /// ```
+    /// use flexmb::prelude::*;
+    ///
+    /// let mut b = SceneBuilder::new();
+    /// let beam = b.add(BeamBuilder::new([0.0, 0.0], [1.0, 0.0], 2, STEEL, SectionDef::circle(0.01)));
+    /// assert!(b.build()?.bodies.contains_key(beam.name()));
+    /// # Ok::<(), flexmb::Error>(())
+    /// ```
     pub fn name(&self) -> &str {
         &self.name
     }
 
     /// The beam's length (m).
+    ///
+    /// ```
+    /// use flexmb::prelude::*;
+    ///
+    /// let mut b = SceneBuilder::new();
+    /// let beam = b.add(BeamBuilder::new([0.0, 0.0], [0.0, 2.0], 2, STEEL, SectionDef::circle(0.01)));
+    /// assert_eq!(beam.length(), 2.0);
+    /// ```
     pub fn length(&self) -> f64 {
         self.length
     }
@@ -336,6 +370,15 @@ pub struct MassHandle {
 
 impl MassHandle {
     /// The point mass's name in the scene.
+    ///
+    /// ```
+    /// use flexmb::prelude::*;
+    ///
+    /// let mut b = SceneBuilder::new();
+    /// let ball = b.add(PointMassBuilder::new([0.0, 0.0], 1.0));
+    /// assert!(b.build()?.bodies.contains_key(ball.name()));
+    /// # Ok::<(), flexmb::Error>(())
+    /// ```
     pub fn name(&self) -> &str {
         &self.name
     }
