@@ -23,8 +23,10 @@
 //! times that bound (the sag's estimate is static; the coupler's
 //! inertia bends it too), plus 1e-9 rad for the joints' tolerance.
 //! Measured: the largest difference over the run is 0.10 of the
-//! asserted bound (6.3e-7 rad at t = 0.75 s among the printed times); a misplaced pivot or the other branch of the
-//! closed form is off by 1e-2 rad and more.
+//! asserted bound (6.3e-7 rad at t = 0.75 s among the printed times);
+//! with a coupler 100 times stiffer it falls 100-fold (5e-9 rad at
+//! t = 0.5-1 s), so it is the coupler's compliance, as estimated. The
+//! closed form's other branch is off by more than 1 rad.
 
 use std::f64::consts::PI;
 
