@@ -1,9 +1,9 @@
 //! The `flexmb` command line, thin over the library:
 //!
 //! ```text
-//! flexmb run SCENE.json [--csv FILE] [--json]
+//! flexmb run SCENE.json [--csv FILE] [--json] [--plot DIR] [--html FILE]
 //! flexmb static SCENE.json [--json]
-//! flexmb modes SCENE.json [--count N] [--about static|initial] [--json] [--csv FILE] [--svg FILE]
+//! flexmb modes SCENE.json [--count N] [--about static|initial] [--json] [--csv FILE] [--svg FILE] [--html FILE]
 //! flexmb report [--quick] [--out DIR]
 //! ```
 //!
@@ -24,14 +24,16 @@ use flexmb::scene::{BodyDef, FormulationDef};
 use flexmb::{Error, Scene, Simulation, output};
 
 const USAGE: &str = "usage:
-  flexmb run SCENE.json [--csv FILE] [--json] [--plot DIR]
+  flexmb run SCENE.json [--csv FILE] [--json] [--plot DIR] [--html FILE]
                                                 dynamic run; sensor history as CSV, summary as JSON,
-                                                an SVG per sensor against time (feature \"report\")
+                                                an SVG per sensor against time, a self-contained HTML
+                                                viewer of the motion and the sensors (feature \"report\")
   flexmb static SCENE.json [--json]             static equilibrium
-  flexmb modes SCENE.json [--count N] [--about static|initial] [--json] [--csv FILE] [--svg FILE]
+  flexmb modes SCENE.json [--count N] [--about static|initial] [--json] [--csv FILE] [--svg FILE] [--html FILE]
                                                 the lowest N (default 6) vibration modes about the static
                                                 equilibrium or the initial state; mode shapes at the sensors
-                                                as CSV, the first four drawn as SVG (feature \"report\")
+                                                as CSV, the first four drawn as SVG, every mode animated in
+                                                a self-contained HTML viewer (feature \"report\")
   flexmb plot RUN.csv [--out DIR] [--scene SCENE.json]
                                                 an SVG per sensor of a run's CSV into DIR (default plots/);
                                                 the scene gives the scalar sensors' units (feature \"report\")
@@ -55,6 +57,8 @@ struct Args {
     about: flexmb::modes::About,
     /// `modes`: the mode-shape figure.
     svg: Option<String>,
+    /// `run`, `modes`: the viewer page.
+    html: Option<String>,
     /// `run`, `static`, `modes`: the beam model for every beam, if given.
     formulation: Option<FormulationDef>,
 }
@@ -72,6 +76,7 @@ impl Args {
             count: None,
             about: flexmb::modes::About::default(),
             svg: None,
+            html: None,
             formulation: None,
         }
     }
@@ -97,6 +102,9 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
             }
             "--plot" if args.command == "run" => {
                 args.out = Some(it.next().ok_or("--plot needs a folder name")?);
+            }
+            "--html" if args.command != "static" => {
+                args.html = Some(it.next().ok_or("--html needs a file name")?);
             }
             "--svg" if args.command == "modes" => {
                 args.svg = Some(it.next().ok_or("--svg needs a file name")?);
@@ -272,6 +280,11 @@ fn modes(args: &Args, scene: &Scene) -> Result<String, Error> {
         .as_deref()
         .map(|p| create(p).map(|f| (p, f)))
         .transpose()?;
+    let html = args
+        .html
+        .as_deref()
+        .map(|p| create(p).map(|f| (p, f)))
+        .transpose()?;
     let options = flexmb::modes::ModeOptions {
         count: args.count,
         about: args.about,
@@ -282,6 +295,9 @@ fn modes(args: &Args, scene: &Scene) -> Result<String, Error> {
     }
     if let Some(path) = &args.svg {
         modes.write_svg(std::path::Path::new(path))?;
+    }
+    if let Some((path, file)) = html {
+        write_all(path, file, &modes_page(&title(args), scene, &modes)?)?;
     }
     for w in &modes.warnings {
         eprintln!("flexmb: warning: {w}");
@@ -331,6 +347,59 @@ fn plots(_: &str, _: Option<&Scene>, _: &str) -> Result<String, Error> {
     })
 }
 
+/// The viewer's title: the scene file's name.
+fn title(args: &Args) -> String {
+    let path = std::path::Path::new(&args.scene);
+    path.file_name()
+        .map_or_else(|| args.scene.clone(), |n| n.to_string_lossy().into_owned())
+}
+
+/// `--html` needs the viewer: refuse before computing without it.
+fn check_html(args: &Args) -> Result<(), Error> {
+    if args.html.is_some() && !cfg!(feature = "report") {
+        return Err(Error::Unavailable {
+            what: format!("flexmb {} --html (the viewer)", args.command),
+            feature: "report",
+        });
+    }
+    Ok(())
+}
+
+/// Runs `sim` keeping the viewer's frames; the run and its page.
+#[cfg(feature = "report")]
+fn run_page(title: &str, scene: &Scene, sim: Simulation) -> Result<(flexmb::Run, String), Error> {
+    use flexmb::report::viewer;
+    let count = viewer::frame_count(sim.system().model());
+    let (run, frames) = sim.run_with_frames(count)?;
+    let page = viewer::run_html(title, scene, &run, &frames)?;
+    Ok((run, page))
+}
+
+/// Without the `report` feature there is no viewer ([`check_html`]
+/// refuses first).
+#[cfg(not(feature = "report"))]
+fn run_page(_: &str, _: &Scene, _: Simulation) -> Result<(flexmb::Run, String), Error> {
+    Err(Error::Unavailable {
+        what: "flexmb run --html (the viewer)".into(),
+        feature: "report",
+    })
+}
+
+/// The viewer page of `modes`.
+#[cfg(feature = "report")]
+fn modes_page(title: &str, scene: &Scene, modes: &flexmb::modes::Modes) -> Result<String, Error> {
+    flexmb::report::viewer::modes_html(title, scene, modes)
+}
+
+/// Without the `report` feature there is no viewer.
+#[cfg(not(feature = "report"))]
+fn modes_page(_: &str, _: &Scene, _: &flexmb::modes::Modes) -> Result<String, Error> {
+    Err(Error::Unavailable {
+        what: "flexmb modes --html (the viewer)".into(),
+        feature: "report",
+    })
+}
+
 /// `plot`: the CSV file's sensor plots.
 fn plot(args: &Args) -> Result<String, Error> {
     let path = args.csv.as_deref().expect("parse_plot requires it");
@@ -359,6 +428,7 @@ fn execute(args: &Args) -> Result<String, Error> {
             );
         }
     }
+    check_html(args)?;
     if args.command == "modes" {
         return modes(args, &scene);
     }
@@ -401,7 +471,19 @@ fn execute(args: &Args) -> Result<String, Error> {
                 })
         })
         .transpose()?;
-    let run = sim.run()?;
+    let html = args
+        .html
+        .as_deref()
+        .map(|p| create(p).map(|f| (p, f)))
+        .transpose()?;
+    let run = match html {
+        Some((path, file)) => {
+            let (run, page) = run_page(&title(args), &scene, sim)?;
+            write_all(path, file, &page)?;
+            run
+        }
+        None => sim.run()?,
+    };
     if let Some((path, mut file)) = csv {
         file.write_all(run.trajectory.to_csv().as_bytes())
             .map_err(|e| Error::Io {

@@ -2,6 +2,10 @@
 //! JSON summaries printed by the command line. Physical values come from
 //! the scaled state through [`crate::scaling::Scaling`]'s conversions.
 
+mod frames;
+
+pub use frames::{FrameRecorder, Frames};
+
 use std::fmt::Write as _;
 
 use serde::Serialize;
@@ -225,20 +229,43 @@ impl Trajectory {
             .collect()
     }
 
+    /// The column names of [`Trajectory::to_csv`]: `t`, then
+    /// `<sensor>.x`, `<sensor>.y` per position sensor, `<sensor>.vx`,
+    /// `<sensor>.vy` per velocity sensor, and the scalar channels.
+    pub fn columns(&self) -> Vec<String> {
+        let vectors = |names: &[String], [a, b]: [&str; 2]| {
+            names
+                .iter()
+                .flat_map(move |n| [format!("{n}.{a}"), format!("{n}.{b}")])
+                .collect::<Vec<_>>()
+        };
+        std::iter::once("t".to_string())
+            .chain(vectors(&self.names, ["x", "y"]))
+            .chain(vectors(&self.velocity_names, ["vx", "vy"]))
+            .chain(self.channels.iter().cloned())
+            .collect()
+    }
+
+    /// The history of column `k` of [`Trajectory::columns`] (0 = `t`, in
+    /// s; then m, m/s and the channels' units); `None` past the last.
+    pub fn column(&self, k: usize) -> Option<Vec<f64>> {
+        if k == 0 {
+            return Some(self.times.clone());
+        }
+        let (c, n) = (k - 1, 2 * (self.positions.len() + self.velocities.len()));
+        if c < n {
+            let h = self.positions.iter().chain(&self.velocities).nth(c / 2)?;
+            Some(h.iter().map(|p| p[c % 2]).collect())
+        } else {
+            self.values.get(c - n).cloned()
+        }
+    }
+
     /// CSV text: a header
     /// `t,<sensor>.x,<sensor>.y,...,<sensor>.vx,<sensor>.vy,...,<channel>,...`
     /// and one row per sample.
     pub fn to_csv(&self) -> String {
-        let mut out = String::from("t");
-        for n in &self.names {
-            write!(out, ",{n}.x,{n}.y").expect("writing to a String");
-        }
-        for n in &self.velocity_names {
-            write!(out, ",{n}.vx,{n}.vy").expect("writing to a String");
-        }
-        for n in &self.channels {
-            write!(out, ",{n}").expect("writing to a String");
-        }
+        let mut out = self.columns().join(",");
         out.push('\n');
         for (k, t) in self.times.iter().enumerate() {
             write!(out, "{t}").expect("writing to a String");

@@ -690,3 +690,82 @@ fn run_plot_and_plot_write_an_svg_per_sensor_with_units() {
     let o = flexmb(["plot"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[cfg(feature = "report")]
+#[test]
+fn run_and_modes_html_write_one_page_that_loads_nothing() {
+    let dir = TempDir::new("html");
+    let scene = dir.scene("scene.json", &short_cantilever());
+    let page = dir.path("run.html");
+    let o = flexmb([
+        "run".as_ref(),
+        scene.as_os_str(),
+        "--html".as_ref(),
+        page.as_os_str(),
+        "--json".as_ref(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(summary["status"], "ok");
+    let self_contained = |html: &str| {
+        assert!(html.starts_with("<!DOCTYPE html>"));
+        // uPlot and its style are inside the page...
+        assert!(
+            html.contains("var uPlot=function()"),
+            "the embedded library"
+        );
+        assert!(html.contains(".uplot"), "the library's style");
+        // ... and nothing is fetched: no external script, style sheet,
+        // image or import.
+        let lower = html.to_lowercase();
+        for pattern in ["<script src", "<link", "src=", "href=", "@import", "url("] {
+            assert!(!lower.contains(pattern), "{pattern}");
+        }
+        // Only the page's own closing tags: the data cannot end its script.
+        assert_eq!(lower.matches("</script>").count(), 4);
+    };
+    let html = std::fs::read_to_string(&page).unwrap();
+    self_contained(&html);
+    assert!(html.contains("\"kind\":\"run\""));
+    assert!(html.contains("<title>scene.json · flexmb viewer</title>"));
+
+    let modes_page = dir.path("modes.html");
+    let o = flexmb([
+        "modes".as_ref(),
+        scene.as_os_str(),
+        "--count".as_ref(),
+        "3".as_ref(),
+        "--html".as_ref(),
+        modes_page.as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(&modes_page).unwrap();
+    self_contained(&html);
+    assert!(html.contains("\"kind\":\"modes\""));
+
+    // An unwritable page fails before the run, as an input error; a
+    // missing file name and `static --html` are usage errors.
+    let o = flexmb([
+        "run".as_ref(),
+        scene.as_os_str(),
+        "--html".as_ref(),
+        "/nonexistent/dir/run.html".as_ref(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("/nonexistent/dir/run.html"),
+        "{}",
+        stderr(&o)
+    );
+    let o = flexmb(["run".as_ref(), scene.as_os_str(), "--html".as_ref()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--html needs a file name"));
+    let o = flexmb([
+        "static".as_ref(),
+        scene.as_os_str(),
+        "--html".as_ref(),
+        page.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unknown option '--html'"));
+}

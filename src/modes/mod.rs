@@ -1066,6 +1066,12 @@ pub struct ModesReport {
 }
 
 impl Modes {
+    /// The model the shapes' coordinates belong to (global indices as in
+    /// [`Model::beams`], [`Model::rigids`], [`Model::point_masses`]).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
     /// The frequencies (Hz), ascending.
     pub fn frequencies_hz(&self) -> Vec<f64> {
         self.modes.iter().map(|m| m.frequency_hz).collect()

@@ -18,10 +18,14 @@
 //! A run that fails (the one-element pendulum leaves the strain limit)
 //! becomes a row with an empty error and `status = failed: <error>`; the
 //! sweep goes on.
+//!
+//! Besides the sweep: [`sensor_plots`] (`flexmb plot`) and [`viewer`],
+//! the self-contained HTML page of a run or of the modes (`--html`).
 
 mod analysis;
 mod plot;
 mod sensors;
+pub mod viewer;
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};

@@ -50,11 +50,13 @@ fn scalar_unit(def: &SensorDef, scene: &Scene) -> Option<&'static str> {
 }
 
 /// One figure: a sensor's columns of one unit.
-struct Figure {
-    sensor: String,
-    unit: Option<&'static str>,
+pub(super) struct Figure {
+    /// The sensor's name.
+    pub sensor: String,
+    /// The unit of its columns, when known.
+    pub unit: Option<&'static str>,
     /// `(legend label, column index)`.
-    columns: Vec<(String, usize)>,
+    pub columns: Vec<(String, usize)>,
 }
 
 /// The sensor and component of a CSV column: with the scene, the sensor
@@ -81,7 +83,7 @@ fn split<'a>(column: &'a str, scene: Option<&Scene>) -> (&'a str, Option<&'a str
 }
 
 /// The figures of a CSV header (after `t`), in column order.
-fn figures(header: &[&str], scene: Option<&Scene>) -> Vec<Figure> {
+pub(super) fn figures(header: &[&str], scene: Option<&Scene>) -> Vec<Figure> {
     let mut out: Vec<Figure> = Vec::new();
     for (k, column) in header.iter().enumerate().skip(1) {
         let (sensor, component) = split(column, scene);
@@ -130,25 +132,46 @@ fn file_name(sensor: &str, unit: Option<&str>, split_units: bool) -> String {
 /// The points a figure draws of a series (at most about [`POINTS`]): a
 /// long history is cut into buckets, each drawn by its smallest and
 /// largest value in time order, so peaks survive (a screen shows no more).
-const POINTS: usize = 2000;
+pub(super) const POINTS: usize = 2000;
+
+/// The samples (indices, increasing) that a figure of `series` series of
+/// `len` samples each keeps, `value(j, i)` being series `j` at sample `i`:
+/// all of them when they are at most about [`POINTS`]; otherwise the
+/// samples are cut into `POINTS / (2 series)` buckets, and each bucket
+/// keeps, for every series, the samples of its smallest and its largest
+/// value (at most [`POINTS`] in all, shared by the series, so that they
+/// keep one time axis).
+pub(super) fn kept_samples(
+    len: usize,
+    series: usize,
+    value: impl Fn(usize, usize) -> f64,
+) -> Vec<usize> {
+    let per_bucket = 2 * series.max(1);
+    let bucket = len.div_ceil((POINTS / per_bucket).max(1)).max(1);
+    if bucket <= per_bucket {
+        return (0..len).collect();
+    }
+    let mut kept = Vec::with_capacity(POINTS);
+    for start in (0..len).step_by(bucket) {
+        let samples = start..(start + bucket).min(len);
+        let first = kept.len();
+        for j in 0..series {
+            let by = |a: &usize, b: &usize| value(j, *a).total_cmp(&value(j, *b));
+            kept.extend(samples.clone().min_by(by));
+            kept.extend(samples.clone().max_by(by));
+        }
+        kept[first..].sort_unstable();
+    }
+    // Buckets follow each other in time: sorted, with repeats side by side.
+    kept.dedup();
+    kept
+}
 
 /// Column `k` of `rows` against time, decimated to [`POINTS`].
 fn decimated(rows: &[Vec<f64>], k: usize) -> Vec<(f64, f64)> {
-    let bucket = rows.len().div_ceil(POINTS / 2).max(1);
-    if bucket <= 2 {
-        return rows.iter().map(|r| (r[0], r[k])).collect();
-    }
-    rows.chunks(bucket)
-        .flat_map(|b| {
-            let by = |a: &&Vec<f64>, c: &&Vec<f64>| a[k].total_cmp(&c[k]);
-            let (lo, hi) = (b.iter().min_by(by), b.iter().max_by(by));
-            let (lo, hi) = (
-                lo.expect("a chunk is not empty"),
-                hi.expect("a chunk is not empty"),
-            );
-            let (first, second) = if lo[0] <= hi[0] { (lo, hi) } else { (hi, lo) };
-            [(first[0], first[k]), (second[0], second[k])]
-        })
+    kept_samples(rows.len(), 1, |_, i| rows[i][k])
+        .into_iter()
+        .map(|i| (rows[i][0], rows[i][k]))
         .collect()
 }
 

@@ -19,7 +19,9 @@ use crate::error::{At, Error, Result};
 use crate::integrator::{self, Newton, Stats};
 use crate::model::function::TimeLaws;
 use crate::model::{Model, RowKind};
-use crate::output::{self, Recorder, RunReport, StaticReport, StaticSensors, Trajectory};
+use crate::output::{
+    self, FrameRecorder, Frames, Recorder, RunReport, StaticReport, StaticSensors, Trajectory,
+};
 use crate::scaling::Scales;
 use crate::scene::{ScalesDef, Scene, StepPolicy};
 use crate::system::System;
@@ -223,7 +225,21 @@ impl Simulation {
     /// consistent with the constraints first (see
     /// [`integrator::consistent_initial_state`]; [`Run::warnings`] says
     /// what that changed).
-    pub fn run(mut self) -> Result<Run> {
+    pub fn run(self) -> Result<Run> {
+        self.run_observed(None).map(|(run, _)| run)
+    }
+
+    /// As [`Simulation::run`], also keeping every coordinate at up to
+    /// `max_frames` steps evenly spaced over the run, the first and the
+    /// last included (see [`Frames`]): what the viewer draws. Their
+    /// storage is reserved before the first step.
+    pub fn run_with_frames(self, max_frames: usize) -> Result<(Run, Frames)> {
+        self.run_observed(Some(max_frames))
+            .map(|(run, frames)| (run, frames.expect("asked for frames")))
+    }
+
+    /// The run, with its frames when `max_frames` is given.
+    fn run_observed(mut self, max_frames: Option<usize>) -> Result<(Run, Option<Frames>)> {
         let start = Instant::now();
         let (h, steps) = self.step_plan();
         let mut q = self.system.initial_coordinates();
@@ -241,6 +257,7 @@ impl Simulation {
             .collect();
         let scales = self.system.scaling().scales;
         let mut recorder = Recorder::new(&self.system, steps + 1);
+        let mut frames = max_frames.map(|n| FrameRecorder::new(&self.system, steps, n));
         let stats = integrator::integrate(
             &mut self.system,
             &mut self.newton,
@@ -248,7 +265,12 @@ impl Simulation {
             (&q, &v),
             h / scales.time,
             steps,
-            |system, s| recorder.record(system, s),
+            |system, s| {
+                recorder.record(system, s);
+                if let Some(f) = frames.as_mut() {
+                    f.record(system, s);
+                }
+            },
         )?;
         // Finite coordinates can still overflow what a sensor computes
         // from them (an energy, a far point of a body): no report then.
@@ -266,7 +288,7 @@ impl Simulation {
             });
         }
         let (trajectory, max_constraint_violation) = recorder.finish();
-        Ok(Run {
+        let run = Run {
             trajectory,
             stats,
             wall_time_s: start.elapsed().as_secs_f64(),
@@ -275,7 +297,8 @@ impl Simulation {
             max_constraint_violation,
             max_strain,
             warnings,
-        })
+        };
+        Ok((run, frames.map(FrameRecorder::finish)))
     }
 
     /// Solves for the static equilibrium under the full loads (at t = 0:
