@@ -3,7 +3,7 @@
 //! fallback, HHT and Newmark, position and energy sensors recording; the
 //! force elements, loads with time factors, velocity, angle and force
 //! sensors, and a user's force law with the engine's finite-difference
-//! Jacobians).
+//! Jacobians), and a run that keeps the viewer's frames.
 
 use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
 use std::cell::Cell;
@@ -267,4 +267,25 @@ fn the_step_loop_does_not_allocate() {
         assert!(a > 0, "{name}");
         assert_eq!(a, b, "{name}: {a} allocations for 0.5 s, {b} for 1 s");
     }
+}
+
+#[test]
+fn recording_frames_does_not_allocate_in_the_step_loop() {
+    // The frames' storage is reserved before the first step: a run twice
+    // as long, keeping every state (twice the frames), allocates exactly
+    // as often (a growing buffer would reallocate once more).
+    let count = |end_time: f64| {
+        let mut scene = samples::pendulum(10);
+        scene.solver.end_time = end_time;
+        let sim = Simulation::new(&scene).unwrap();
+        let before = ALLOCATIONS.get();
+        let (run, frames) = sim.run_with_frames(100_000).unwrap();
+        let after = ALLOCATIONS.get();
+        assert_eq!(frames.len(), run.stats.steps + 1);
+        assert!(run.stats.steps > 0);
+        after - before
+    };
+    let (a, b) = (count(0.5), count(1.0));
+    assert!(a > 0);
+    assert_eq!(a, b, "{a} allocations for 0.5 s, {b} for 1 s");
 }

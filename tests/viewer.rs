@@ -76,18 +76,29 @@ fn browse(chromium: &Path, url: &str, extra: &[&str]) -> String {
         .stderr(Stdio::null())
         .spawn()
         .unwrap_or_else(|e| panic!("start {}: {e}", chromium.display()));
+    // Read stdout as it comes: a page's DOM overflows the pipe's buffer.
+    let mut stdout = child.stdout.take().expect("piped stdout");
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut stdout, &mut text).map(|_| text)
+    });
     let start = Instant::now();
-    while child.try_wait().expect("wait for chromium").is_none() {
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait for chromium") {
+            break status;
+        }
         if start.elapsed() > TIMEOUT {
             let _ = child.kill();
             panic!("chromium did not finish within {TIMEOUT:?}");
         }
         std::thread::sleep(Duration::from_millis(50));
-    }
-    let out = child.wait_with_output().expect("chromium's output");
+    };
     let _ = std::fs::remove_dir_all(&profile);
-    assert!(out.status.success(), "chromium failed: {:?}", out.status);
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    assert!(status.success(), "chromium failed: {status:?}");
+    reader
+        .join()
+        .expect("the reader thread")
+        .expect("chromium's stdout")
 }
 
 /// The self-test's JSON from the dumped DOM (`<pre id="selftest">`).
@@ -104,6 +115,13 @@ fn selftest_result(dom: &str) -> Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"))
 }
 
+/// Writes `text` to stderr past the test harness' capture, so that a
+/// passing run shows it too (a skip, the timing).
+fn say(text: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{text}");
+}
+
 fn number(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("a number, got {v}"))
 }
@@ -115,7 +133,9 @@ fn the_page_draws_the_run_in_a_browser() {
             std::env::var("FLEXMB_BROWSER_TEST").as_deref() != Ok("1"),
             "FLEXMB_BROWSER_TEST=1 but no chromium on the PATH (install it: apt-get install chromium)"
         );
-        eprintln!("viewer browser test skipped: no chromium on the PATH");
+        say(
+            "viewer browser test skipped: no chromium on the PATH (FLEXMB_BROWSER_TEST=1 makes it a failure)",
+        );
         return;
     };
     let scene = Scene::from_file(SCENE).unwrap();
@@ -227,10 +247,10 @@ fn the_page_draws_the_run_in_a_browser() {
     // A blank 1200 x 900 page compresses to a few kB; the drawing and
     // the charts make tens.
     assert!(bytes.len() > 20_000, "{} bytes: a blank page?", bytes.len());
-    eprintln!(
+    say(&format!(
         "viewer browser test: {:.1} s in Chromium (self-test and screenshot); nodes within {worst:.2e} m of the run (tolerance {tolerance:.2e} m); page {} kB; screenshot {}",
         start.elapsed().as_secs_f64(),
         std::fs::metadata(&page).unwrap().len() / 1000,
         png.display()
-    );
+    ));
 }
