@@ -139,8 +139,9 @@ pub(super) const POINTS: usize = 2000;
 /// all of them when they are at most about [`POINTS`]; otherwise the
 /// samples are cut into `POINTS / (2 series)` buckets, and each bucket
 /// keeps, for every series, the samples of its smallest and its largest
-/// value (at most [`POINTS`] in all, shared by the series, so that they
-/// keep one time axis).
+/// value (at most [`POINTS`] in all, or two per series when there are
+/// more than `POINTS / 2` series; shared by the series, so that they keep
+/// one time axis).
 pub(super) fn kept_samples(
     len: usize,
     series: usize,
@@ -299,5 +300,36 @@ mod tests {
         assert_eq!(low, exact);
         // A short history is drawn as it is.
         assert_eq!(decimated(&rows[..100], 1).len(), 100);
+    }
+
+    #[test]
+    fn series_sharing_a_time_axis_keep_each_ones_extremes() {
+        // Two series with their peaks at different samples.
+        let n = 50_001;
+        let a = |i: usize| {
+            if i == 777 {
+                9.0
+            } else {
+                (i as f64 * 1e-3).sin()
+            }
+        };
+        let b = |i: usize| {
+            if i == 40_000 {
+                -9.0
+            } else {
+                (i as f64 * 3e-3).cos()
+            }
+        };
+        let kept = kept_samples(n, 2, |j, i| if j == 0 { a(i) } else { b(i) });
+        assert!(kept.len() <= POINTS, "{}", kept.len());
+        assert!(
+            kept.windows(2).all(|w| w[0] < w[1]),
+            "increasing, no repeats"
+        );
+        assert!(kept.contains(&777) && kept.contains(&40_000));
+        assert_eq!((kept[0], *kept.last().unwrap() < n), (0, true));
+        // More series than POINTS / 2: one bucket, two samples per series.
+        let wide = kept_samples(n, 1500, |j, i| ((i * (j + 1)) % 97) as f64);
+        assert!(wide.len() <= 2 * 1500 && wide.len() > 2, "{}", wide.len());
     }
 }

@@ -140,6 +140,7 @@ pub(super) fn geometry(scene: &Scene, model: &Model) -> Result<Value> {
         let points = ends(model, &location, def)?;
         joints.push(joint(&location, def, &points, model)?);
         if let JointDef::Clamp { .. } = def {
+            // Held where the node starts: the ground point it never leaves.
             ground.push(points[0].position(|i| model.q0[i]));
         }
         held.extend(points);
@@ -162,13 +163,17 @@ pub(super) fn geometry(scene: &Scene, model: &Model) -> Result<Value> {
             })),
         }
     }
-    for p in &held {
-        if let Point::Ground(g) = *p {
-            if !ground.contains(&g) {
-                ground.push(g);
-            }
+    ground.extend(held.iter().filter_map(|p| match *p {
+        Point::Ground(g) => Some(g),
+        _ => None,
+    }));
+    let mut unique: Vec<[f64; 2]> = Vec::with_capacity(ground.len());
+    for g in ground {
+        if !unique.contains(&g) {
+            unique.push(g);
         }
     }
+    let ground = unique;
     let rigids: Vec<Value> = model
         .rigids
         .iter()
@@ -215,4 +220,68 @@ pub(super) fn geometry(scene: &Scene, model: &Model) -> Result<Value> {
         "beams": beams,
         "ground": ground,
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped(name: &str) -> (Scene, Model) {
+        let path = format!("{}/examples/scenes/{name}", env!("CARGO_MANIFEST_DIR"));
+        let scene = Scene::from_file(&path).unwrap();
+        let model = Model::from_scene(&scene).unwrap();
+        (scene, model)
+    }
+
+    #[test]
+    fn the_slider_cranks_joints_shapes_and_ground() {
+        let (scene, model) = shipped("slider_crank.json");
+        let g = geometry(&scene, &model).unwrap();
+        let types: Vec<&str> = g["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j["type"].as_str().unwrap())
+            .collect();
+        assert_eq!(
+            types,
+            ["revolute", "driver", "revolute", "revolute", "prismatic"]
+        );
+        // The crank's pivot and the guide's point are one ground point.
+        assert_eq!(g["ground"], json!([[0.0, 0.0]]));
+        assert_eq!(g["joints"][4]["axis"], json!({ "g": [1.0, 0.0] }));
+        assert_eq!(g["joints"][1]["coordinate"], "angle");
+        // Rigid bodies keep their shapes; the rod's pin on the crank is a
+        // beam node joined to a rigid-body point.
+        let crank = &g["rigids"][0];
+        assert_eq!(crank["name"], "crank");
+        assert_eq!(crank["shape"], json!({ "cuboid": [0.075, 0.01] }));
+        let rod = model.beams[0].offset;
+        assert_eq!(g["joints"][2]["points"][0], json!({ "n": rod }));
+        assert_eq!(
+            g["joints"][2]["points"][1],
+            json!({ "r": crank["offset"], "l": [0.075, 0.0] })
+        );
+        // The scene's points evaluate where the model puts them.
+        let p = model.point(
+            "test",
+            &NodeRef {
+                body: "crank".into(),
+                point: Some([0.075, 0.0]),
+                ..NodeRef::default()
+            },
+        );
+        assert_eq!(p.unwrap().position(|i| model.q0[i]), [0.15, 0.0]);
+    }
+
+    #[test]
+    fn a_body_given_by_mass_alone_gets_bars_to_its_joints() {
+        let (scene, model) = shipped("flexible_slider_crank.json");
+        let g = geometry(&scene, &model).unwrap();
+        let crank = &g["rigids"][0];
+        assert_eq!(crank["shape"], Value::Null);
+        assert_eq!(crank["spokes"], json!([[-0.075, 0.0], [0.075, 0.0]]));
+        assert_eq!(g["masses"][0]["name"], "slider");
+        assert_eq!(g["beams"][0]["elements"], 8);
+    }
 }

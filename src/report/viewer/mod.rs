@@ -20,9 +20,9 @@
 //!   magnification changes);
 //! - play, pause, a time slider and a speed (simulated seconds per wall
 //!   second; by default the run plays in about ten seconds);
-//! - a deformation magnification for beams (see [`deformation`] for what
-//!   is magnified), by default the largest deformation drawn as
-//!   [`DEFORMATION_SHARE`] of the view, never below 1, shown and editable;
+//! - a deformation magnification for beams (see "Deformation" below), by
+//!   default the largest deformation drawn as [`DEFORMATION_SHARE`] of the
+//!   view, never below 1, shown and editable;
 //! - for a run, every sensor's history below (uPlot), one chart per sensor
 //!   and unit, with a line at the current time (a click on a chart moves
 //!   there); for modes, a mode selector with each frequency, each mode
@@ -37,15 +37,33 @@
 //!   playback step through these frames; no frame is interpolated.
 //! - At most 2000 samples per sensor chart (each bucket of the history
 //!   keeps every series' smallest and largest value, so peaks survive).
-//! - Numbers are stored as integers times a power-of-ten quantum (see
-//!   [`encode`]), stated in the page's data as `quanta`: positions with 7
-//!   significant digits of the view's size, angles to 1e-7 rad, beam
-//!   deformations with 5 digits of the largest, sensor values with 6 of
-//!   their series' largest magnitude.
+//! - Numbers are stored as integers times a power-of-ten quantum, so that
+//!   each costs its significant digits and its rounding error is known
+//!   (half a quantum), stated in the page's data as `quanta`: positions
+//!   with 7 significant digits of the view's size, angles to 1e-7 rad,
+//!   beam deformations with 5 digits of the largest (and no coarser than
+//!   positions), sensor values with 6 of their series' largest magnitude.
 //!
-//! Sizes measured (uPlot is 53 kB of it): `examples/scenes/
-//! flexible_slider_crank.json` about 380 kB, `slider_crank.json` about
-//! 260 kB, `pendulum.json` about 180 kB.
+//! # Deformation
+//!
+//! A beam's deformation is its displacement from a rigid motion of its
+//! straight reference configuration, chosen from where its joints hold
+//! it, so that a magnified drawing keeps it on its joints: where a joint
+//! holds a point's slope too (a clamp, a weld, a prismatic joint locking
+//! rotation), the frame attached there (the beam drawn as a cantilever
+//! from it); else with two or more held points, the least-squares fit to
+//! them (a pinned-pinned link: its chord); with one, the rotation about it
+//! that fits all nodes best; a free beam, the fit to all nodes (its mean
+//! axis, the Buckens frame of floating-frame formulations). Magnified by
+//! `M`, a node is drawn at `r_rigid + M (r - r_rigid)`, its slope
+//! likewise. The closed forms and their tests are in
+//! `src/report/viewer/deformation.rs`.
+//!
+//! Sizes measured, of which uPlot is 53 kB and the page's own script
+//! and style 27 kB: `examples/scenes/flexible_slider_crank.json` 349 kB
+//! (frames 149 kB, 5 charts 119 kB), `slider_crank.json` 353 kB (frames
+//! 161 kB, 6 charts 112 kB), `pendulum.json` 342 kB (frames 179 kB, 2
+//! charts 85 kB); the modes of the flexible slider-crank 82 kB.
 //!
 //! # Self-test
 //!

@@ -129,7 +129,7 @@
   const canvas = document.getElementById("view");
   const ctx = canvas.getContext("2d");
   const V = { cx: 0, cy: 0, scale: 1, w: 1, h: 1, rails: [] };
-  const MARGIN = 28; // px round the motion, for the markers
+  const MARGIN = 40; // px round the motion, for the markers and names
 
   // Equal axes fitted to every state at the current magnification, and
   // each prismatic guide's extent along its axis.
