@@ -8,7 +8,8 @@
 //!   the run's coordinates at those frames within the rounding of the
 //!   numbers written into the page, and its end nodes equal the sensors
 //!   the run recorded there;
-//! - moving the time slider changes the drawing (the canvas' pixels).
+//! - moving the time slider changes the drawing (the canvas' pixels);
+//! - the modes' page draws a mode as `q0 + a sin(omega t) phi`.
 //!
 //! It also saves a screenshot to `target/tmp/`. Without Chromium the test
 //! says it skipped, unless `FLEXMB_BROWSER_TEST=1` (as `.ci/run` sets),
@@ -230,6 +231,31 @@ fn the_page_draws_the_run_in_a_browser() {
     );
     assert_ne!(steps[0]["beams"], steps[1]["beams"]);
 
+    // The modes' page: at a quarter period (sin = 1) and amplitude 1, the
+    // rod's nodes are drawn at q0 + phi of the mode shown, to the rounding
+    // of the shape (half a quantum of its largest entry, per component).
+    let modes = flexmb::modes::modes(&scene, &flexmb::modes::ModeOptions::default()).unwrap();
+    let modes_page = dir.join("viewer_flexible_slider_crank_modes.html");
+    viewer::write_modes_html(&modes_page, "flexible_slider_crank.json", &scene, &modes).unwrap();
+    let dom = browse(
+        &chromium,
+        &format!("file://{}#mode=2&selftest=0.25", modes_page.display()),
+        &["--dump-dom"],
+    );
+    let result = selftest_result(&dom);
+    assert_eq!(result["errors"], serde_json::json!([]), "{result}");
+    let phi = &modes.modes[1].shape;
+    let largest = phi.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let shape_tolerance =
+        std::f64::consts::SQRT_2 * 0.5 * 10f64.powi(largest.log10().floor() as i32 - 5);
+    let nodes = result["steps"][0]["beams"][0]["nodes"].as_array().unwrap();
+    for (i, p) in nodes.iter().enumerate() {
+        let d = beam.node_dof(i);
+        let expected = [modes.q[d] + phi[d], modes.q[d + 1] + phi[d + 1]];
+        let error = (number(&p[0]) - expected[0]).hypot(number(&p[1]) - expected[1]);
+        assert!(error <= shape_tolerance, "mode 2, node {i}: {error:e} m");
+    }
+
     let png = dir.join("viewer_flexible_slider_crank.png");
     let _ = std::fs::remove_file(&png);
     browse(
@@ -248,7 +274,7 @@ fn the_page_draws_the_run_in_a_browser() {
     // the charts make tens.
     assert!(bytes.len() > 20_000, "{} bytes: a blank page?", bytes.len());
     say(&format!(
-        "viewer browser test: {:.1} s in Chromium (self-test and screenshot); nodes within {worst:.2e} m of the run (tolerance {tolerance:.2e} m); page {} kB; screenshot {}",
+        "viewer browser test: {:.1} s in Chromium (two self-tests and a screenshot); nodes within {worst:.2e} m of the run (tolerance {tolerance:.2e} m); page {} kB; screenshot {}",
         start.elapsed().as_secs_f64(),
         std::fs::metadata(&page).unwrap().len() / 1000,
         png.display()
