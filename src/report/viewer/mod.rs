@@ -150,16 +150,9 @@ pub fn frame_count(model: &Model) -> usize {
 ///
 /// # Errors
 ///
-/// [`Error::InvalidScene`] when `frames` holds no frame, or when the
-/// scene's joints and springs do not resolve on the frames' model (not
-/// the scene that was run).
+/// [`Error::InvalidScene`] when the scene's joints and springs do not
+/// resolve on the frames' model (it is not the scene that was run).
 pub fn run_html(title: &str, scene: &Scene, run: &Run, frames: &Frames) -> Result<String> {
-    if frames.is_empty() {
-        return Err(Error::invalid(
-            "viewer frames",
-            "the run recorded no frame: run it with Simulation::run_with_frames(viewer::frame_count(model))",
-        ));
-    }
     let model = frames.model();
     let geometry = geometry::geometry(scene, model)?;
     let states = (0..frames.len()).map(|k| frames.coordinates(k));
@@ -399,4 +392,46 @@ fn html_escape(text: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_template_gets_every_part_once_and_parts_are_not_searched() {
+        let page = page_text("a <b> & \"c\"", &json!({ "x": "{{DATA}}" }));
+        for name in ["TITLE", "UPLOT_CSS", "STYLE", "UPLOT_JS", "SCRIPT"] {
+            assert!(!page.contains(&format!("{{{{{name}}}}}")), "{name} is left");
+        }
+        // Once, from the data: the template's own was filled.
+        assert_eq!(page.matches("{{DATA}}").count(), 1);
+        assert_eq!(page.matches(UPLOT_JS).count(), 1);
+        assert_eq!(page.matches(SCRIPT).count(), 1);
+        assert!(page.contains("<title>a &lt;b&gt; &amp; &quot;c&quot; · flexmb viewer</title>"));
+        // The data's own braces stay as they are.
+        assert!(page.contains(r#"{"x":"{{DATA}}"}"#));
+        // Nothing embedded can end its element early.
+        for part in [UPLOT_JS, SCRIPT] {
+            assert!(!part.to_lowercase().contains("</script"));
+        }
+        for part in [UPLOT_CSS, STYLE] {
+            assert!(!part.to_lowercase().contains("</style"));
+        }
+    }
+
+    #[test]
+    fn frame_counts_stay_within_their_limits() {
+        let small = Model::from_scene(&crate::samples::pendulum(10)).unwrap();
+        assert_eq!(frame_count(&small), MAX_FRAMES);
+        let large = Model::from_scene(&crate::samples::pendulum(2000)).unwrap();
+        assert_eq!(frame_count(&large), MIN_FRAMES);
+        let mid = Model::from_scene(&crate::samples::pendulum(100)).unwrap();
+        // 404 coordinates and 3 for the beam's fit: 40 000 / 407 frames.
+        assert_eq!(frame_count(&mid), 98);
+        assert_eq!(
+            (curve_points(1), curve_points(10), curve_points(100)),
+            (16, 16, 4)
+        );
+    }
 }
