@@ -50,11 +50,13 @@ fn scalar_unit(def: &SensorDef, scene: &Scene) -> Option<&'static str> {
 }
 
 /// One figure: a sensor's columns of one unit.
-struct Figure {
-    sensor: String,
-    unit: Option<&'static str>,
+pub(super) struct Figure {
+    /// The sensor's name.
+    pub sensor: String,
+    /// The unit of its columns, when known.
+    pub unit: Option<&'static str>,
     /// `(legend label, column index)`.
-    columns: Vec<(String, usize)>,
+    pub columns: Vec<(String, usize)>,
 }
 
 /// The sensor and component of a CSV column: with the scene, the sensor
@@ -81,7 +83,7 @@ fn split<'a>(column: &'a str, scene: Option<&Scene>) -> (&'a str, Option<&'a str
 }
 
 /// The figures of a CSV header (after `t`), in column order.
-fn figures(header: &[&str], scene: Option<&Scene>) -> Vec<Figure> {
+pub(super) fn figures(header: &[&str], scene: Option<&Scene>) -> Vec<Figure> {
     let mut out: Vec<Figure> = Vec::new();
     for (k, column) in header.iter().enumerate().skip(1) {
         let (sensor, component) = split(column, scene);
@@ -130,25 +132,47 @@ fn file_name(sensor: &str, unit: Option<&str>, split_units: bool) -> String {
 /// The points a figure draws of a series (at most about [`POINTS`]): a
 /// long history is cut into buckets, each drawn by its smallest and
 /// largest value in time order, so peaks survive (a screen shows no more).
-const POINTS: usize = 2000;
+pub(super) const POINTS: usize = 2000;
+
+/// The samples (indices, increasing) that a figure of `series` series of
+/// `len` samples each keeps, `value(j, i)` being series `j` at sample `i`:
+/// all of them when they are at most about [`POINTS`]; otherwise the
+/// samples are cut into `POINTS / (2 series)` buckets, and each bucket
+/// keeps, for every series, the samples of its smallest and its largest
+/// value (at most [`POINTS`] in all, or two per series when there are
+/// more than `POINTS / 2` series; shared by the series, so that they keep
+/// one time axis).
+pub(super) fn kept_samples(
+    len: usize,
+    series: usize,
+    value: impl Fn(usize, usize) -> f64,
+) -> Vec<usize> {
+    let per_bucket = 2 * series.max(1);
+    let bucket = len.div_ceil((POINTS / per_bucket).max(1)).max(1);
+    if bucket <= per_bucket {
+        return (0..len).collect();
+    }
+    let mut kept = Vec::with_capacity(POINTS);
+    for start in (0..len).step_by(bucket) {
+        let samples = start..(start + bucket).min(len);
+        let first = kept.len();
+        for j in 0..series {
+            let by = |a: &usize, b: &usize| value(j, *a).total_cmp(&value(j, *b));
+            kept.extend(samples.clone().min_by(by));
+            kept.extend(samples.clone().max_by(by));
+        }
+        kept[first..].sort_unstable();
+    }
+    // Buckets follow each other in time: sorted, with repeats side by side.
+    kept.dedup();
+    kept
+}
 
 /// Column `k` of `rows` against time, decimated to [`POINTS`].
 fn decimated(rows: &[Vec<f64>], k: usize) -> Vec<(f64, f64)> {
-    let bucket = rows.len().div_ceil(POINTS / 2).max(1);
-    if bucket <= 2 {
-        return rows.iter().map(|r| (r[0], r[k])).collect();
-    }
-    rows.chunks(bucket)
-        .flat_map(|b| {
-            let by = |a: &&Vec<f64>, c: &&Vec<f64>| a[k].total_cmp(&c[k]);
-            let (lo, hi) = (b.iter().min_by(by), b.iter().max_by(by));
-            let (lo, hi) = (
-                lo.expect("a chunk is not empty"),
-                hi.expect("a chunk is not empty"),
-            );
-            let (first, second) = if lo[0] <= hi[0] { (lo, hi) } else { (hi, lo) };
-            [(first[0], first[k]), (second[0], second[k])]
-        })
+    kept_samples(rows.len(), 1, |_, i| rows[i][k])
+        .into_iter()
+        .map(|i| (rows[i][0], rows[i][k]))
         .collect()
 }
 
@@ -276,5 +300,36 @@ mod tests {
         assert_eq!(low, exact);
         // A short history is drawn as it is.
         assert_eq!(decimated(&rows[..100], 1).len(), 100);
+    }
+
+    #[test]
+    fn series_sharing_a_time_axis_keep_each_ones_extremes() {
+        // Two series with their peaks at different samples.
+        let n = 50_001;
+        let a = |i: usize| {
+            if i == 777 {
+                9.0
+            } else {
+                (i as f64 * 1e-3).sin()
+            }
+        };
+        let b = |i: usize| {
+            if i == 40_000 {
+                -9.0
+            } else {
+                (i as f64 * 3e-3).cos()
+            }
+        };
+        let kept = kept_samples(n, 2, |j, i| if j == 0 { a(i) } else { b(i) });
+        assert!(kept.len() <= POINTS, "{}", kept.len());
+        assert!(
+            kept.windows(2).all(|w| w[0] < w[1]),
+            "increasing, no repeats"
+        );
+        assert!(kept.contains(&777) && kept.contains(&40_000));
+        assert_eq!((kept[0], *kept.last().unwrap() < n), (0, true));
+        // More series than POINTS / 2: one bucket, two samples per series.
+        let wide = kept_samples(n, 1500, |j, i| ((i * (j + 1)) % 97) as f64);
+        assert!(wide.len() <= 2 * 1500 && wide.len() > 2, "{}", wide.len());
     }
 }
