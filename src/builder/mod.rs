@@ -166,6 +166,33 @@ impl SceneBuilder {
         self
     }
 
+    /// Assembly from rough placements (`"solver": {"assemble": true}`):
+    /// bodies placed off their joints are moved onto them by the least
+    /// rigid motion before the run, beams staying unstressed, and the
+    /// run's warnings list what moved and how far; default off, when an
+    /// offset beyond 1 % of the largest body is an error.
+    ///
+    /// ```
+    /// use flexmb::prelude::*;
+    ///
+    /// // A 1 m bar whose start is meant to be pinned at the origin, placed 5 cm off.
+    /// let mut b = SceneBuilder::new();
+    /// let bar = b.add(BarBuilder::with_mass([0.05, 0.0], [1.05, 0.0], 1.0).name("bar"));
+    /// b.revolute(bar.start(), Ground.at([0.0, 0.0]));
+    /// b.sensor("start", bar.start()).end_time(0.01);
+    /// assert!(b.build().is_err()); // rejected as a misplaced point
+    /// b.assemble(true);
+    /// let run = simulation::run(&b.build()?)?;
+    /// assert!(run.warnings[0].contains("'bar' by 5.000e-2 m"));
+    /// let start = run.trajectory.sensor("start").unwrap()[0];
+    /// assert!(start[0].hypot(start[1]) < 1e-12);
+    /// # Ok::<(), flexmb::Error>(())
+    /// ```
+    pub fn assemble(&mut self, assemble: bool) -> &mut Self {
+        self.scene.solver.assemble = assemble;
+        self
+    }
+
     /// The time step (s, or the non-dimensional step with the scaled step
     /// policy); default 1e-3.
     ///
