@@ -528,6 +528,15 @@ fn execute(args: &Args) -> Result<String, Error> {
 }
 
 fn main() -> ExitCode {
+    // Asking for help is not a usage error: the usage on stdout, exit 0.
+    if let Some("help" | "--help" | "-h") = std::env::args().nth(1).as_deref() {
+        let mut out = std::io::stdout().lock();
+        let _ = writeln!(
+            out,
+            "flexmb: flexible multibody dynamics with planar ANCF beams\n{USAGE}"
+        );
+        return ExitCode::SUCCESS;
+    }
     let args = match parse_args(std::env::args().skip(1)) {
         Ok(a) => a,
         Err(msg) => {

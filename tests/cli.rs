@@ -769,3 +769,20 @@ fn run_and_modes_html_write_one_page_that_loads_nothing() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("unknown option '--html'"));
 }
+
+#[test]
+fn help_prints_the_usage_on_stdout_and_succeeds() {
+    for flag in ["--help", "-h", "help"] {
+        let o = flexmb([flag]);
+        assert_eq!(o.status.code(), Some(0), "{flag}: {}", stderr(&o));
+        let text = stdout(&o);
+        assert!(text.contains("flexmb run SCENE.json"), "{flag}: {text}");
+        assert!(text.contains("--html FILE"), "{flag}: {text}");
+    }
+    // A real mistake is still a usage error.
+    fails(
+        &flexmb(["--hepl"]),
+        2,
+        &["unknown command '--hepl'", "usage:"],
+    );
+}
