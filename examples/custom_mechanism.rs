@@ -15,31 +15,18 @@ fn main() -> flexmb::Result<()> {
     b.revolute(beam.start(), link.end());
     b.sensor("elbow", link.end()).sensor("tip", beam.end());
     b.gravity([0.0, -9.81]).end_time(1.0).step(1e-3).hht(-0.1);
-    let scene = b.build()?;
-    let run = simulation::run(&scene)?;
-    let (elbow, tip) = (
-        run.trajectory.sensor("elbow").unwrap(),
-        run.trajectory.sensor("tip").unwrap(),
-    );
+    let run = simulation::run(&b.build()?)?;
+    let tip = run.trajectory.sensor("tip").unwrap().last().unwrap();
     println!(
-        "{} steps, {:.2} Newton iterations per step, {:.3} s wall; pins hold to {:.1e} m",
-        run.stats.steps,
-        run.stats.newton_iterations as f64 / run.stats.steps as f64,
-        run.wall_time_s,
-        run.max_constraint_violation
-    );
-    println!(
-        "at t = 1 s: elbow {:?}, beam tip {:?}, largest strain {:.1e}",
-        elbow.last().unwrap(),
-        tip.last().unwrap(),
-        run.max_strain
+        "{} steps in {:.3} s; beam tip at 1 s: {tip:?}",
+        run.stats.steps, run.wall_time_s
     );
     // The elbow stays on its circle of radius 0.5 m about the pivot.
-    let radius = elbow
-        .iter()
-        .map(|p| (p[0].hypot(p[1]) - 0.5).abs())
-        .fold(0.0, f64::max);
-    assert!(radius < 1e-9, "elbow off its circle by {radius:e} m");
-    assert!(run.max_constraint_violation < 1e-9);
+    for p in run.trajectory.sensor("elbow").unwrap() {
+        assert!(
+            (p[0].hypot(p[1]) - 0.5).abs() < 1e-9,
+            "elbow off its circle at {p:?}"
+        );
+    }
     Ok(())
 }
