@@ -477,6 +477,15 @@ impl PrismaticJoint {
     }
 }
 
+/// A slider with no body yet (set `body`, the line's `ground` or `to`)
+/// along x, its rotation locked. Used with `..PrismaticJoint::default()`;
+/// an empty `body` is an unknown body when the scene is built.
+impl Default for PrismaticJoint {
+    fn default() -> Self {
+        Self::new("", [1.0, 0.0])
+    }
+}
+
 /// The coordinate a driver prescribes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -532,6 +541,15 @@ impl DriverDef {
             polynomial: None,
             function: None,
         }
+    }
+}
+
+/// A driver of an angle with no body and no motion yet: set `body` and
+/// one of `speed`, `polynomial` and `function` (`..DriverDef::default()`);
+/// an empty `body` is an unknown body when the scene is built.
+impl Default for DriverDef {
+    fn default() -> Self {
+        Self::new("", Coordinate::Angle)
     }
 }
 
@@ -600,6 +618,13 @@ impl SineDef {
     }
 }
 
+/// `sin(2 pi t)`: 1 Hz, phase 0, amplitude 1, offset 0.
+impl Default for SineDef {
+    fn default() -> Self {
+        Self::new(1.0)
+    }
+}
+
 /// A quintic move `y0 + (y1 - y0) (10 s^3 - 15 s^4 + 6 s^5)`,
 /// `s = (t - t0) / (t1 - t0)`, held outside `[t0, t1]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -619,6 +644,13 @@ impl SmoothStepDef {
     /// The move from `from` at `t0` (s) to `to` at `t1` (s).
     pub fn new(t0: f64, t1: f64, from: f64, to: f64) -> Self {
         Self { t0, t1, from, to }
+    }
+}
+
+/// The unit move from 0 at t = 0 to 1 at t = 1 s.
+impl Default for SmoothStepDef {
+    fn default() -> Self {
+        Self::new(0.0, 1.0, 0.0, 1.0)
     }
 }
 
@@ -1059,6 +1091,14 @@ impl HhtDef {
     }
 }
 
+/// `alpha = -0.1`: mild high-frequency damping, spectral radius
+/// `(1 + alpha) / (1 - alpha) = 0.82` at infinite `omega h`.
+impl Default for HhtDef {
+    fn default() -> Self {
+        Self::new(-0.1)
+    }
+}
+
 /// Generalized-alpha parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -1072,6 +1112,13 @@ impl GeneralizedAlphaDef {
     /// Generalized-alpha with the spectral radius `rho_inf` in `[0, 1]`.
     pub fn new(rho_inf: f64) -> Self {
         Self { rho_inf }
+    }
+}
+
+/// `rho_inf = 0.9`, the spectral radius of Exudyn's default.
+impl Default for GeneralizedAlphaDef {
+    fn default() -> Self {
+        Self::new(0.9)
     }
 }
 

@@ -254,3 +254,48 @@ fn only_the_first_error_is_reported_and_building_goes_on() {
     b.revolute(second.start(), Ground.at([0.0, 0.0]));
     assert_eq!(invalid(&b).0, "bodies.first");
 }
+
+/// Every scene struct has `Default`: a hand-built definition can fill
+/// what it needs and take the rest with `..Def::default()`, and the
+/// neutral values of the required fields are caught where they matter
+/// (an empty body is an unknown body).
+#[test]
+fn scene_structs_default_to_their_documented_values() {
+    use flexmb::scene::*;
+    assert_eq!(SineDef::default(), SineDef::new(1.0));
+    assert_eq!(SineDef::default().amplitude, 1.0);
+    assert_eq!(
+        SmoothStepDef::default(),
+        SmoothStepDef::new(0.0, 1.0, 0.0, 1.0)
+    );
+    assert_eq!(HhtDef::default().alpha, -0.1);
+    assert_eq!(GeneralizedAlphaDef::default().rho_inf, 0.9);
+    let slider = PrismaticJoint::default();
+    assert!(slider.lock_rotation && slider.axis == [1.0, 0.0]);
+    assert_eq!(DriverDef::default().coordinate, Coordinate::Angle);
+
+    // The README's four-bar complaint: a driver by struct update.
+    let mut b = SceneBuilder::new();
+    let crank = b.add(BarBuilder::with_mass([0.0, 0.0], [0.2, 0.0], 1.0).name("crank"));
+    b.revolute(crank.start(), Ground.at([0.0, 0.0]));
+    b.joint(JointDef::Driver(DriverDef {
+        body: "crank".into(),
+        speed: Some(1.0),
+        ..DriverDef::default()
+    }));
+    b.end_time(0.5)
+        .sensor_of("angle", crank.centre(), Quantity::Angle);
+    let run = simulation::run(&b.build().unwrap()).unwrap();
+    let angle = run.trajectory.channel("angle").unwrap();
+    assert!((angle.last().unwrap() - 0.5).abs() < 1e-12, "{angle:?}");
+
+    // Left empty, the body is reported, not silently used.
+    let mut b = SceneBuilder::new();
+    b.add(BarBuilder::with_mass([0.0, 0.0], [0.2, 0.0], 1.0).name("crank"));
+    b.joint(JointDef::Driver(DriverDef {
+        speed: Some(1.0),
+        ..DriverDef::default()
+    }));
+    let e = b.build().unwrap_err().to_string();
+    assert!(e.contains("joints[0]") && e.contains("''"), "{e}");
+}
