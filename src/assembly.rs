@@ -27,7 +27,7 @@
 
 use crate::element::{self, BlockSink, Element, Energies, Health, Kinematics};
 use crate::error::Violation;
-use crate::integrator::{Dae, MatrixCoefficients, Unknowns};
+use crate::integrator::{Dae, Layout, MatrixCoefficients, Unknowns};
 use crate::linalg::Pattern;
 use crate::model::joint::Evaluation;
 use crate::model::{Model, RowKind};
@@ -294,6 +294,13 @@ fn row_sizes(model: &Model) -> impl Iterator<Item = f64> + '_ {
 impl Dae for Assembly {
     fn n_q(&self) -> usize {
         self.model.n_q()
+    }
+
+    fn layout(&self) -> Option<Layout<'_>> {
+        Some(Layout {
+            model: &self.model,
+            scaling: None,
+        })
     }
 
     fn n_lambda(&self) -> usize {

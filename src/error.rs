@@ -46,6 +46,79 @@ impl fmt::Display for At {
     }
 }
 
+/// What the analysis of an iteration matrix found after a failure (see
+/// [`crate::linalg::null_space`]): it words the message and chooses the
+/// hint.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Cause {
+    /// Not analysed: a DAE without a model's layout, or a matrix beyond
+    /// [`crate::linalg::null_space::DENSE_LIMIT`] unknowns with no empty
+    /// column.
+    Unknown,
+    /// The matrix has a null space: per free motion or repeated condition,
+    /// what moves or repeats, in words (e.g. "body 'mass' can rotate
+    /// freely: no joint or force holds its angle").
+    NullSpace(Vec<String>),
+    /// No null space: the smallest relative singular value `s_min / s_max`
+    /// of the equilibrated matrix (dimensionless; the condition number is
+    /// about its inverse). Below [`ILL_CONDITIONED`] the matrix is
+    /// ill-conditioned.
+    Conditioning {
+        /// `s_min / s_max`.
+        smallest: f64,
+    },
+    /// An entry of the matrix is not finite.
+    NonFinite {
+        /// The unknown of its column, e.g. `body 'beam' node 3 y`.
+        unknown: String,
+    },
+}
+
+/// The smallest relative singular value below which a matrix without a
+/// null space is ill-conditioned: 1e-8, a condition number of 1e8 at
+/// which a solve's relative error reaches `1e8 eps = 2e-8`, above
+/// Newton's default tolerance (1e-10) of the increments.
+pub const ILL_CONDITIONED: f64 = 1e-8;
+
+impl Cause {
+    /// True when the matrix is ill-conditioned without a null space.
+    fn ill_conditioned(&self) -> bool {
+        matches!(self, Cause::Conditioning { smallest } if *smallest < ILL_CONDITIONED)
+    }
+}
+
+impl fmt::Display for Cause {
+    /// The finding, after "singular iteration matrix in statics: ".
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Cause::Unknown => write!(f, "not analysed"),
+            Cause::NullSpace(what) => write!(f, "{}", what.join("; ")),
+            Cause::Conditioning { smallest } => {
+                let kind = if self.ill_conditioned() {
+                    "ill-conditioned"
+                } else {
+                    "well-conditioned"
+                };
+                write!(
+                    f,
+                    "no null space, {kind}: smallest relative singular value {smallest:.1e} \
+                     (condition number ~{:.1e})",
+                    1.0 / smallest
+                )
+            }
+            Cause::NonFinite { unknown } => {
+                write!(f, "a non-finite entry in the column of {unknown}")
+            }
+        }
+    }
+}
+
+/// The hint of a matrix found ill-conditioned.
+const CONDITIONING_HINT: &str = "the matrix is ill-conditioned, not singular: use the \
+     non-dimensional scaling (solver \"scales\": \"paper\"), a smaller step, a tighter \
+     solver.tolerance, or a stiffer model";
+
 /// All failures of flexmb: invalid input and failed or unphysical solutions.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -90,8 +163,12 @@ pub enum Error {
     Singular {
         /// Where.
         at: At,
-        /// What that usually means for this kind of run.
+        /// What that usually means for this kind of run, the message when
+        /// `cause` is [`Cause::Unknown`]; otherwise empty, or a remark
+        /// appended to the cause's words (starting with its separator).
         reason: String,
+        /// What the matrix's analysis found.
+        cause: Cause,
     },
     /// The initial state could not be projected onto the constraints.
     Inconsistent {
@@ -106,6 +183,9 @@ pub enum Error {
         load_factor: f64,
         /// The failure at the next load level.
         reason: String,
+        /// What the analysis of the tangent at the last equilibrium found
+        /// ([`Cause::Unknown`] when not analysed).
+        cause: Cause,
     },
     /// A coordinate or multiplier became NaN or infinite.
     NonFinite {
@@ -177,16 +257,40 @@ impl Error {
                  30 000, failing near 100 000), so also take fewer elements or a looser \
                  solver.tolerance"
             }
+            Error::Singular {
+                cause: Cause::NullSpace(_),
+                ..
+            } => {
+                "hold each free motion named above by a joint, a spring or a stiffness (a \
+                 mechanism has no static equilibrium: run it dynamically), or remove the \
+                 repeated joint"
+            }
+            Error::Singular { cause, .. } if cause.ill_conditioned() => CONDITIONING_HINT,
+            Error::Singular {
+                cause: Cause::NonFinite { .. },
+                ..
+            } => "check the parameters for extreme values and any force law written in Rust",
             Error::Singular { .. } => {
-                "check that no joint repeats another and that every coordinate has mass or stiffness"
+                "check that no joint repeats another and that every coordinate has mass or \
+                 stiffness; if so, the matrix is ill-conditioned: try the non-dimensional \
+                 scaling (solver \"scales\": \"paper\") or a smaller step"
             }
             Error::Inconsistent { .. } => {
                 "check the joints' points and the drivers' initial values: the scene's initial \
                  state is too far from any state its joints allow"
             }
-            Error::NoEquilibrium { .. } => {
+            Error::NoEquilibrium {
+                cause: Cause::NullSpace(_),
+                ..
+            } => {
                 "check that every body is held by a joint: a mechanism such as a pendulum has no \
                  stable static equilibrium to find from its initial state; run it dynamically instead"
+            }
+            Error::NoEquilibrium { cause, .. } if cause.ill_conditioned() => CONDITIONING_HINT,
+            Error::NoEquilibrium { .. } => {
+                "the structure may not carry the full load (buckling, a snap-through) or its \
+                 equilibrium lies far from the initial state: check the loads and the stiffness, \
+                 or run it dynamically with damping to see where it settles"
             }
             Error::NonFinite { .. } => {
                 "reduce the step, check the parameters for extreme values, and check any \
@@ -228,9 +332,10 @@ impl fmt::Display for Error {
                  relative increment went from {first_increment:.3e} to {increment:.3e}, still \
                  above the tolerance {tolerance:.1e}"
             ),
-            Error::Singular { at, reason } => {
-                write!(f, "singular iteration matrix {at}: {reason}")
-            }
+            Error::Singular { at, reason, cause } => match cause {
+                Cause::Unknown => write!(f, "singular iteration matrix {at}: {reason}"),
+                cause => write!(f, "singular iteration matrix {at}: {cause}{reason}"),
+            },
             Error::Inconsistent {
                 violation,
                 iterations,
@@ -241,10 +346,21 @@ impl fmt::Display for Error {
             Error::NoEquilibrium {
                 load_factor,
                 reason,
-            } => write!(
-                f,
-                "no static equilibrium found beyond load factor {load_factor} of 1: {reason}"
-            ),
+                cause,
+            } => {
+                write!(
+                    f,
+                    "no static equilibrium found beyond load factor {load_factor} of 1: {reason}"
+                )?;
+                match cause {
+                    Cause::Unknown => Ok(()),
+                    Cause::NullSpace(_) => write!(
+                        f,
+                        "; the tangent at load factor {load_factor} is singular: {cause}"
+                    ),
+                    cause => write!(f, "; the tangent at load factor {load_factor}: {cause}"),
+                }
+            }
             Error::NonFinite { at, what } => write!(f, "non-finite {what} {at}"),
             Error::StrainLimit {
                 at,

@@ -15,7 +15,7 @@
 
 use crate::assembly::Assembly;
 use crate::error::Violation;
-use crate::integrator::{Dae, MatrixCoefficients, Unknowns};
+use crate::integrator::{Dae, Layout, MatrixCoefficients, Unknowns};
 use crate::linalg::Pattern;
 use crate::model::Model;
 use crate::scaling::{Scales, Scaling};
@@ -287,5 +287,12 @@ impl Dae for System {
 
     fn physical_time(&self, t: f64) -> f64 {
         self.scaling.time(t)
+    }
+
+    fn layout(&self) -> Option<Layout<'_>> {
+        Some(Layout {
+            model: self.model(),
+            scaling: Some(&self.scaling),
+        })
     }
 }

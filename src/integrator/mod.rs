@@ -9,10 +9,12 @@
 //! integrators only see the [`Dae`] contract, so they run the same on a
 //! scaled beam system and on a toy problem (see the tests).
 
+mod diagnose;
 mod newmark;
 mod newton;
 mod statics;
 
+pub use diagnose::{INVOLVED, Layout, MOTION_SHARE};
 pub use newmark::{Coefficients, Method, State, integrate};
 pub use newton::{
     EVIDENCE_ITERATIONS, JacobianPolicy, MAX_ITERATIONS, MIN_TOLERANCE, Newton, NewtonOptions,
@@ -125,5 +127,10 @@ pub trait Dae {
     /// Physical time (s) of the DAE's time `t` (for messages).
     fn physical_time(&self, t: f64) -> f64 {
         t
+    }
+    /// How the unknowns map to a model's bodies and joints, so that a
+    /// failed matrix's null space is named by them (`None`: by index).
+    fn layout(&self) -> Option<Layout<'_>> {
+        None
     }
 }

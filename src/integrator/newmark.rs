@@ -239,7 +239,7 @@ pub fn integrate<D: Dae>(
     dae.check_state(0.0, &q).map_err(|v| v.at(at(dae, 0)))?;
     newton
         .initial_acceleration(dae, 0.0, (&q, &v), &mut a, &mut lambda)
-        .map_err(|f| f.at(at(dae, 0), SINGULAR_DYNAMIC))?;
+        .map_err(|f| newton.error(dae, &q, f, at(dae, 0), SINGULAR_DYNAMIC))?;
     if generalized {
         accel.copy_from_slice(&a);
     }
@@ -299,7 +299,7 @@ pub fn integrate<D: Dae>(
         };
         let iterations = newton
             .solve(dae, &problem, &mut q, &mut lambda)
-            .map_err(|f| f.at(at(dae, k), SINGULAR_DYNAMIC))?;
+            .map_err(|f| newton.error(dae, &q, f, at(dae, k), SINGULAR_DYNAMIC))?;
         max_step_iterations = max_step_iterations.max(iterations);
         for (x, (&qi, &s)) in accel.iter_mut().zip(q.iter().zip(&shifted)) {
             *x = c * (qi - s);

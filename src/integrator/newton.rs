@@ -10,7 +10,7 @@
 //! whatever the step (for Newmark `s ~ 1/(beta h^2)`); the multiplier
 //! unknown is then `lambda / s`. This changes round-off only.
 
-use crate::error::{At, Error};
+use crate::error::{At, Cause, Error};
 use crate::integrator::{Dae, MatrixCoefficients, Unknowns};
 use crate::linalg::{BAND_FORCED_LIMIT, LinearSolver, Lu, LuFailure, all_finite, nan_max};
 
@@ -219,8 +219,11 @@ pub(crate) enum Failure {
 }
 
 impl Failure {
-    /// The user-facing error at `at`.
-    pub(crate) fn at(self, at: At, singular_reason: &str) -> Error {
+    /// The user-facing error at `at`; a singular matrix's with what its
+    /// analysis found (`cause`, see [`Newton::cause`]) or, when not
+    /// analysed, what it usually means for this kind of run
+    /// (`singular_reason`).
+    pub(crate) fn at(self, at: At, singular_reason: &str, cause: Cause) -> Error {
         match self {
             Failure::NotConverged {
                 iterations,
@@ -236,7 +239,11 @@ impl Failure {
             },
             Failure::Singular => Error::Singular {
                 at,
-                reason: singular_reason.to_string(),
+                reason: match cause {
+                    Cause::Unknown => singular_reason.to_string(),
+                    _ => String::new(),
+                },
+                cause,
             },
             Failure::NonFinite(what) => Error::NonFinite {
                 at,
@@ -325,6 +332,7 @@ impl Newton {
             other => Error::Singular {
                 at: At::step(0.0, 0),
                 reason: format!("symbolic analysis failed: {other:?}"),
+                cause: Cause::Unknown,
             },
         })?;
         Ok(Self {
@@ -361,6 +369,78 @@ impl Newton {
             linear_solver: self.lu.kind(),
             ..Stats::default()
         }
+    }
+
+    /// What the analysis of the iteration matrix last assembled (the one a
+    /// factorisation or solve failed on) finds, at the coordinates `q` it
+    /// was assembled at. For the error path only: it allocates, and costs
+    /// up to a dense SVD ([`crate::linalg::null_space`]).
+    pub(crate) fn cause(&self, dae: &impl Dae, q: &[f64]) -> Cause {
+        super::diagnose::cause(dae, &self.vals, q)
+    }
+
+    /// The error of the failure `f` at `at` of a solve at the coordinates
+    /// `q`, a singular matrix's with its [`Newton::cause`] (see
+    /// [`Failure::at`] for `reason`).
+    pub(crate) fn error(
+        &self,
+        dae: &impl Dae,
+        q: &[f64],
+        f: Failure,
+        at: At,
+        reason: &str,
+    ) -> Error {
+        let cause = match f {
+            Failure::Singular => self.cause(dae, q),
+            _ => Cause::Unknown,
+        };
+        f.at(at, reason, cause)
+    }
+
+    /// [`Newton::cause`] of the iteration matrix of `problem` at `(q,
+    /// lambda)`, assembled anew (for a solve that did not converge: the
+    /// matrix at its start). The next solve refreshes its matrix.
+    pub(crate) fn cause_at(
+        &mut self,
+        dae: &mut impl Dae,
+        problem: &Problem,
+        q: &[f64],
+        lambda: &[f64],
+    ) -> Cause {
+        let Problem {
+            t,
+            c_mass,
+            c_damp,
+            q_tilde,
+            v_tilde,
+            load,
+            ..
+        } = *problem;
+        for ((a, &qi), &qt) in self.a.iter_mut().zip(q).zip(q_tilde) {
+            *a = c_mass * (qi - qt);
+        }
+        for (v, (&qi, (&qt, &vt))) in self
+            .v
+            .iter_mut()
+            .zip(q.iter().zip(q_tilde.iter().zip(v_tilde)))
+        {
+            *v = vt + c_damp * (qi - qt);
+        }
+        let x = Unknowns {
+            q,
+            v: &self.v,
+            a: &self.a,
+            lambda,
+        };
+        let c = MatrixCoefficients {
+            mass: c_mass,
+            damping: c_damp,
+            stiffness: 1.0,
+        };
+        dae.iteration_matrix(t, &x, load, c, &mut self.vals);
+        self.refresh = true;
+        self.factored = None;
+        self.cause(dae, q)
     }
 
     /// Factorises the current `vals` after scaling its constraint blocks;
@@ -740,8 +820,8 @@ fn largest(x: &[f64]) -> (f64, usize) {
 /// take the correction of least kinetic energy. Returns the
 /// residuals it removed; a state consistent to round-off moves by
 /// round-off only.
-pub fn consistent_initial_state(
-    dae: &mut impl Dae,
+pub fn consistent_initial_state<D: Dae>(
+    dae: &mut D,
     newton: &mut Newton,
     t: f64,
     q: &mut [f64],
@@ -753,8 +833,11 @@ pub fn consistent_initial_state(
     if n == nq {
         return Ok(p);
     }
-    let fail = |f: Failure| {
-        f.at(
+    let fail = |newton: &Newton, dae: &D, q: &[f64], f: Failure| {
+        newton.error(
+            dae,
+            q,
+            f,
             at0.clone(),
             "the constraint Jacobian is singular at the initial state",
         )
@@ -792,12 +875,16 @@ pub fn consistent_initial_state(
             });
         }
         let norm = newton.projection_norm(dae, t, q);
-        let s = newton.factor_at(dae, t, q, norm).map_err(&fail)?;
+        let s = newton
+            .factor_at(dae, t, q, norm)
+            .map_err(|f| fail(newton, dae, q, f))?;
         newton.rhs[..nq].fill(0.0);
         for (r, x) in newton.rhs[nq..].iter_mut().zip(&phi[nq..]) {
             *r = -x;
         }
-        newton.solve_factored(nq, s).map_err(&fail)?;
+        newton
+            .solve_factored(nq, s)
+            .map_err(|f| fail(newton, dae, q, f))?;
         let dq = &newton.rhs[..nq];
         for (qi, d) in q.iter_mut().zip(dq) {
             *qi += d;
@@ -817,12 +904,16 @@ pub fn consistent_initial_state(
     p.velocity = largest(&phi[nq..]);
     if p.velocity.0 > 0.0 {
         let norm = newton.projection_norm(dae, t, q);
-        let s = newton.factor_at(dae, t, q, norm).map_err(&fail)?;
+        let s = newton
+            .factor_at(dae, t, q, norm)
+            .map_err(|f| fail(newton, dae, q, f))?;
         newton.rhs[..nq].fill(0.0);
         for (r, x) in newton.rhs[nq..].iter_mut().zip(&phi[nq..]) {
             *r = -x;
         }
-        newton.solve_factored(nq, s).map_err(&fail)?;
+        newton
+            .solve_factored(nq, s)
+            .map_err(|f| fail(newton, dae, q, f))?;
         for (vi, dv) in v.iter_mut().zip(&newton.rhs[..nq]) {
             *vi += dv;
         }

@@ -5,7 +5,7 @@
 
 use super::newton::{Failure, Newton, Problem};
 use super::{Dae, Stats};
-use crate::error::{At, Error};
+use crate::error::{At, Cause, Error};
 
 /// Smallest load increment tried before giving up.
 const MIN_LOAD_STEP: f64 = 1.0 / 1024.0;
@@ -32,35 +32,37 @@ pub fn solve_static<D: Dae>(
         }
     ];
     let at = At::STATICS;
+    let problem = |load: f64| Problem {
+        t: 0.0,
+        c_mass: 0.0,
+        c_damp: 0.0,
+        q_tilde: q0,
+        v_tilde: &rest,
+        offset: None,
+        load,
+    };
     while load < 1.0 {
         let target = (load + inc).min(1.0);
         q_try.copy_from_slice(&q);
         l_try.copy_from_slice(&lambda);
-        match newton.solve(
-            dae,
-            &Problem {
-                t: 0.0,
-                c_mass: 0.0,
-                c_damp: 0.0,
-                q_tilde: q0,
-                v_tilde: &rest,
-                offset: None,
-                load: target,
-            },
-            &mut q_try,
-            &mut l_try,
-        ) {
+        match newton.solve(dae, &problem(target), &mut q_try, &mut l_try) {
             Ok(_) => {
                 std::mem::swap(&mut q, &mut q_try);
                 std::mem::swap(&mut lambda, &mut l_try);
                 load = target;
                 inc *= 2.0;
             }
-            Err(Failure::Singular) => return Err(Failure::Singular.at(at, SINGULAR_STATIC)),
+            Err(f @ Failure::Singular) => {
+                return Err(newton.error(dae, &q_try, f, at, SINGULAR_STATIC));
+            }
             Err(f) if inc <= MIN_LOAD_STEP => {
+                // Why Newton failed from the last equilibrium: the tangent
+                // there (a free motion makes it singular, to round-off).
+                let cause = newton.cause_at(dae, &problem(load), &q, &lambda);
                 return Err(Error::NoEquilibrium {
                     load_factor: load,
-                    reason: f.at(at, SINGULAR_STATIC).to_string(),
+                    reason: f.at(at, SINGULAR_STATIC, Cause::Unknown).to_string(),
+                    cause,
                 });
             }
             Err(_) => inc *= 0.5,

@@ -7,6 +7,7 @@
 //! [`Lu::new`].
 
 pub mod band;
+pub mod null_space;
 pub mod sparse;
 
 use faer::sparse::SymbolicSparseColMat;

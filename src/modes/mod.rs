@@ -115,7 +115,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::element::{self, BlockSink, Kinematics};
-use crate::error::{At, Error, Result, Violation};
+use crate::error::{At, Cause, Error, Result, Violation};
 use crate::integrator::{
     self, Dae, JacobianPolicy, MatrixCoefficients, Newton, NewtonOptions, Unknowns,
 };
@@ -365,6 +365,7 @@ fn initial_multipliers(
         reason: format!(
             "{what}: the mass matrix is singular on the joints' admissible motions (a coordinate without mass?)"
         ),
+        cause: Cause::Unknown,
     };
     let zero_lambda = vec![0.0; nl];
     if nl == 0 {
@@ -383,6 +384,7 @@ fn initial_multipliers(
     let mut lu = Lu::new(&pattern, solver).map_err(|e| Error::Singular {
         at: At::STATICS,
         reason: format!("symbolic analysis failed: {e:?}"),
+        cause: Cause::Unknown,
     })?;
     lu.factor(&vals)
         .map_err(|_| singular("the initial acceleration's matrix"))?;
@@ -571,6 +573,7 @@ fn linearisation(
                          {unbalanced:.3e} N or N m ({:.1e} of the forces): not an equilibrium",
                         unbalanced / forces
                     ),
+                    cause: Cause::Unknown,
                 }));
             }
             if refined.is_none() {
@@ -598,13 +601,16 @@ fn without_equilibrium(e: Error) -> Error {
         Error::NoEquilibrium {
             load_factor,
             reason,
+            cause,
         } => Error::NoEquilibrium {
             load_factor,
             reason: reason + INSTEAD,
+            cause,
         },
-        Error::Singular { at, reason } => Error::Singular {
+        Error::Singular { at, reason, cause } => Error::Singular {
             at,
             reason: reason + INSTEAD,
+            cause,
         },
         other => other,
     }
@@ -925,12 +931,14 @@ fn eigen_error(f: subspace::Failure, count: usize) -> Error {
                      could not be factorised (an eigenvalue at the shift, or a joint redundant at \
                      this state)"
                 .into(),
+            cause: Cause::Unknown,
         },
         subspace::Failure::MassNotDefinite => Error::Singular {
             at,
             reason: "the mass matrix is not positive definite on the joints' admissible motions \
                      (a coordinate without mass?): the modal problem has infinite frequencies"
                 .into(),
+            cause: Cause::Unknown,
         },
         subspace::Failure::NotConverged {
             iterations,
