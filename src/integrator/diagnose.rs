@@ -154,11 +154,31 @@ pub(crate) fn cause(dae: &impl Dae, vals: &[f64], q: &[f64]) -> Cause {
             },
         },
         Analysis::NullSpace(vectors) => {
-            let findings = vectors.iter().map(|v| match dae.layout() {
-                Some(l) => describe(l, nq, q, v),
-                None => Finding::Other(anonymous(nq, v)),
-            });
-            let phrases = words(findings);
+            let mut findings: Vec<(Finding, f64)> = vectors
+                .iter()
+                .map(|v| match dae.layout() {
+                    Some(l) => (describe(l, nq, q, v), v.residual),
+                    None => (Finding::Other(anonymous(nq, v)), v.residual),
+                })
+                .collect();
+            // A beam's stiffness is positive: a nearly free deformation is
+            // a fine mesh's softest bending within round-off of zero,
+            // ill-conditioning, beside any free motion it is mixed with.
+            let soft = |f: &(Finding, f64)| {
+                matches!(
+                    f.0,
+                    Finding::Free {
+                        motion: Motion::Deformation { .. },
+                        ..
+                    }
+                )
+            };
+            if findings.iter().all(soft) {
+                let smallest = findings.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
+                return Cause::Conditioning { smallest };
+            }
+            findings.retain(|f| !soft(f));
+            let phrases = words(findings.into_iter().map(|f| f.0));
             let more = phrases.len().saturating_sub(MAX_NAMED);
             let mut named: Vec<String> = phrases.into_iter().take(MAX_NAMED).collect();
             if more > 0 {

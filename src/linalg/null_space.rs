@@ -12,27 +12,61 @@
 //! multiplier rows compare on equal terms, and decomposed by nalgebra's SVD
 //! `B = U S V^T`. Right singular vectors with `s_k <= NULL_TOLERANCE
 //! s_max` span the (numerical) null space of `B`, and `x = D y` that of
-//! `A`. The null basis is brought to reduced row-echelon form (each vector
-//! is 1 at a pivot unknown where the others are 0), which keeps a null
-//! space of independent parts' motions apart (two free bodies: one vector
-//! each, not two mixtures).
+//! `A`.
+//!
+//! A larger matrix without an empty column is analysed by block inverse
+//! iteration on the shifted `B + sigma I` (`sigma = SHIFT s_max`, `s_max`
+//! from power iteration on `B^T B`), factorised by the crate's own [`Lu`]:
+//! [`BLOCK`] vectors, [`ITERATIONS`] solves each, re-orthonormalised after
+//! every one, then the combinations of the block of least residual (the
+//! SVD of the `n x BLOCK` matrix `B X`). A null vector is one of relative
+//! residual `|B x| / s_max <= NULL_TOLERANCE`; otherwise the least residual
+//! estimates `s_min / s_max` from above (it is the smallest eigenvalue's
+//! modulus, exact for a symmetric `B`). It finds at most [`BLOCK`] null
+//! vectors.
+//!
+//! The null basis is brought to reduced row-echelon form (each vector is 1
+//! at a pivot unknown where the others are 0), which keeps a null space of
+//! independent parts' motions apart (two free bodies: one vector each, not
+//! two mixtures).
 
 use nalgebra::{DMatrix, DVector};
 
-use super::Pattern;
+use super::{LinearSolver, Lu, Pattern};
 
 /// Relative singular value `s_k / s_max` of the equilibrated matrix at or
 /// below which a direction counts as a null vector: 1e-12. Round-off in
 /// an exactly singular matrix's entries and in the SVD leaves `~1e-16 n`
 /// (about 1e-13 at [`DENSE_LIMIT`]); a regular model's smallest relative
-/// singular value is far above (the stiffest case within the dense limit,
-/// a beam of 250 elements, has its bending modes at `~(1/250)^4 = 4e-10`
-/// of its stiffest).
+/// singular value is far above within the dense limit (a beam of 125
+/// elements has its bending modes at `~(1/125)^4 = 4e-9` of its
+/// stiffest), and on a fine mesh approaches it (a pinned beam of 2500
+/// elements: about 1e-12; at 10 000 a bending mode passes for free).
 pub const NULL_TOLERANCE: f64 = 1e-12;
 
-/// Largest dimension analysed by a dense SVD (1000 unknowns: about a
-/// second); beyond, only structurally empty columns are found.
-pub const DENSE_LIMIT: usize = 1000;
+/// Largest dimension analysed by a dense SVD: 500 unknowns, 0.4 s (966
+/// took 2.6 s, measured on the soft pendulum of 240 elements); beyond,
+/// block inverse iteration.
+pub const DENSE_LIMIT: usize = 500;
+
+/// The shift of the inverse iteration, relative to `s_max`: 1e-14, above
+/// the round-off of an exactly singular matrix (1e-16), and below the
+/// smallest singular values of the models that fit in double precision,
+/// from which it must separate a null vector: a pinned beam of 2500
+/// elements has its softest bending modes near 1e-12 of `s_max`, and a
+/// shift of 1e-10 blended them with its free rotation (residual 1.6e-12,
+/// "no null space"). A nearly singular shifted matrix does not spoil
+/// inverse iteration: its solve's error lies along the sought vector.
+pub const SHIFT: f64 = 1e-14;
+
+/// Vectors of the block inverse iteration.
+pub const BLOCK: usize = 4;
+
+/// Solves per vector of the block inverse iteration: a component of
+/// eigenvalue `mu` decays by `(|lambda| + sigma) / (|mu| + sigma)` per
+/// solve against the sought `lambda`, 1e-14 / 1e-12 for a null vector
+/// beside a soft mode at 1e-12 of `s_max`.
+pub const ITERATIONS: usize = 8;
 
 /// What [`analyse`] found.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,7 +87,8 @@ pub enum Analysis {
         /// The column (unknown) of the first non-finite entry.
         column: usize,
     },
-    /// Too large for the dense analysis, and no column is empty.
+    /// The inverse iteration of a large matrix failed (its shifted matrix
+    /// could not be factorised).
     Undetermined,
 }
 
@@ -64,7 +99,18 @@ pub struct NullVector {
     pub x: Vec<f64>,
     /// The same direction equilibrated, `x = D y`, scaled to `max |y_i| = 1`.
     pub y: Vec<f64>,
+    /// Its relative singular value `|B y| / (s_max |y|)` (dimensionless):
+    /// at most [`ROUND_OFF`] for an exact null vector, up to
+    /// [`NULL_TOLERANCE`] for a direction a fine mesh leaves within
+    /// round-off of free.
+    pub residual: f64,
 }
+
+/// The relative singular value of an exact null vector: 1e-14, a hundred
+/// times double precision's `1e-16` (the entries' and the SVD's
+/// round-off). The exact null space alone is brought to echelon form;
+/// nearly null directions keep their own (least-residual) vectors.
+pub const ROUND_OFF: f64 = 1e-14;
 
 /// The null space of the `n x n` matrix with values `vals` on `pattern`.
 pub fn analyse(pattern: &Pattern, vals: &[f64]) -> Analysis {
@@ -82,23 +128,53 @@ pub fn analyse(pattern: &Pattern, vals: &[f64]) -> Analysis {
         scale[i] = scale[i].max(a);
         scale[j] = scale[j].max(a);
     }
-    let structural: Vec<usize> = (0..n).filter(|&j| empty[j]).collect();
-    if n > DENSE_LIMIT {
-        return if structural.is_empty() {
-            Analysis::Undetermined
-        } else {
-            let unit = |j: usize| {
-                let mut x = vec![0.0; n];
-                x[j] = 1.0;
-                NullVector { x: x.clone(), y: x }
-            };
-            Analysis::NullSpace(structural.into_iter().map(unit).collect())
-        };
-    }
     let d: Vec<f64> = scale
         .iter()
         .map(|&s| if s > 0.0 { 1.0 / s.sqrt() } else { 1.0 })
         .collect();
+    let basis: Result<Vec<(DVector<f64>, f64)>, Analysis> = if n <= DENSE_LIMIT {
+        dense(pattern, vals, &d)
+    } else if empty.iter().any(|&e| e) {
+        let unit = |j: usize| DVector::from_fn(n, |i, _| if i == j { 1.0 } else { 0.0 });
+        Ok((0..n)
+            .filter(|&j| empty[j])
+            .map(|j| (unit(j), 0.0))
+            .collect())
+    } else {
+        let b: Vec<f64> = pattern
+            .entries()
+            .map(|(i, j, k)| vals[k] * d[i] * d[j])
+            .collect();
+        inverse_iteration(pattern, &b)
+    };
+    let mut basis = match basis {
+        Ok(basis) => basis,
+        Err(analysis) => return analysis,
+    };
+    basis.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let exact = basis.iter().filter(|b| b.1 <= ROUND_OFF).count();
+    let near = basis.split_off(exact);
+    let residuals: Vec<f64> = basis.iter().chain(&near).map(|b| b.1).collect();
+    let vectors = echelon(basis.into_iter().map(|b| b.0).collect())
+        .into_iter()
+        .chain(near.into_iter().map(|(y, _)| y.unscale(y.amax())))
+        .zip(residuals)
+        .map(|(y, residual)| {
+            let x = y.iter().zip(&d).map(|(y, d)| y * d).collect();
+            NullVector {
+                x,
+                y: y.iter().copied().collect(),
+                residual,
+            }
+        })
+        .collect();
+    Analysis::NullSpace(vectors)
+}
+
+/// The null basis of the equilibrated `B = D A D` by a dense SVD, or its
+/// regular [`Analysis`].
+fn dense(pattern: &Pattern, vals: &[f64], d: &[f64]) -> Result<Vec<(DVector<f64>, f64)>, Analysis> {
+    let n = pattern.n();
     let mut b = DMatrix::<f64>::zeros(n, n);
     for (i, j, k) in pattern.entries() {
         b[(i, j)] += vals[k] * d[i] * d[j];
@@ -111,22 +187,123 @@ pub fn analyse(pattern: &Pattern, vals: &[f64]) -> Analysis {
         .filter(|&k| largest == 0.0 || s[k] <= NULL_TOLERANCE * largest)
         .collect();
     if null.is_empty() {
-        return Analysis::Regular {
+        return Err(Analysis::Regular {
             smallest: s.min() / largest,
-        };
+        });
     }
-    let basis: Vec<DVector<f64>> = null.iter().map(|&k| v_t.row(k).transpose()).collect();
-    let vectors = echelon(basis)
-        .into_iter()
-        .map(|y| {
-            let x = y.iter().zip(&d).map(|(y, d)| y * d).collect();
-            NullVector {
-                x,
-                y: y.iter().copied().collect(),
-            }
-        })
+    let relative = |k: usize| if largest > 0.0 { s[k] / largest } else { 0.0 };
+    Ok(null
+        .iter()
+        .map(|&k| (v_t.row(k).transpose(), relative(k)))
+        .collect())
+}
+
+/// `y = B x` (`transpose`: `B^T x`) for the values `b` on `pattern`.
+fn product(pattern: &Pattern, b: &[f64], x: &DVector<f64>, transpose: bool) -> DVector<f64> {
+    let mut y = DVector::zeros(x.len());
+    for (i, j, k) in pattern.entries() {
+        let (to, from) = if transpose { (j, i) } else { (i, j) };
+        y[to] += b[k] * x[from];
+    }
+    y
+}
+
+/// `count` vectors of length `n` with deterministic pseudo-random entries
+/// in `[-0.5, 0.5)` (a linear congruential generator): starting vectors
+/// with a component along every direction.
+fn starting_vectors(n: usize, count: usize) -> Vec<Vec<f64>> {
+    let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    (0..count)
+        .map(|_| (0..n).map(|_| next()).collect())
+        .collect()
+}
+
+/// The largest singular value of `B` (values `b` on `pattern`), by 50
+/// steps of power iteration on `B^T B` (within a few per cent: it only
+/// scales the tolerance and the reported figure).
+fn largest_singular_value(pattern: &Pattern, b: &[f64]) -> f64 {
+    let n = pattern.n();
+    let mut x = DVector::from_vec(starting_vectors(n, 1).remove(0));
+    let mut sigma = 0.0;
+    for _ in 0..50 {
+        x /= x.norm();
+        let y = product(pattern, b, &x, false);
+        sigma = y.norm();
+        x = product(pattern, b, &y, true);
+        if sigma == 0.0 {
+            break;
+        }
+    }
+    sigma
+}
+
+/// The null basis of `B` (values `b` on `pattern`) by block inverse
+/// iteration on `B + sigma I` (see the module's header), or its regular
+/// or undetermined [`Analysis`].
+fn inverse_iteration(pattern: &Pattern, b: &[f64]) -> Result<Vec<(DVector<f64>, f64)>, Analysis> {
+    let n = pattern.n();
+    let largest = largest_singular_value(pattern, b);
+    let mut shifted = b.to_vec();
+    for j in 0..n {
+        let k = pattern
+            .slot(j, j)
+            .expect("every diagonal is in the pattern");
+        shifted[k] += SHIFT * largest;
+    }
+    let mut lu = Lu::new(pattern, LinearSolver::Auto).map_err(|_| Analysis::Undetermined)?;
+    lu.factor(&shifted).map_err(|_| Analysis::Undetermined)?;
+    let mut block = starting_vectors(n, BLOCK);
+    for _ in 0..ITERATIONS {
+        for x in &mut block {
+            lu.solve_in_place(x).map_err(|_| Analysis::Undetermined)?;
+        }
+        orthonormalise(&mut block);
+    }
+    let x = DMatrix::from_fn(n, block.len(), |i, c| block[c][i]);
+    let bx = DMatrix::from_columns(
+        &(0..x.ncols())
+            .map(|c| product(pattern, b, &x.column(c).into_owned(), false))
+            .collect::<Vec<_>>(),
+    );
+    let svd = bx.svd(false, true);
+    let v_t = svd.v_t.expect("the SVD was asked for V^T");
+    let s = &svd.singular_values;
+    let null: Vec<usize> = (0..s.len())
+        .filter(|&k| s[k] <= NULL_TOLERANCE * largest)
         .collect();
-    Analysis::NullSpace(vectors)
+    if null.is_empty() {
+        return Err(Analysis::Regular {
+            smallest: s.min() / largest,
+        });
+    }
+    Ok(null
+        .iter()
+        .map(|&k| (&x * v_t.row(k).transpose(), s[k] / largest))
+        .collect())
+}
+
+/// Modified Gram-Schmidt, twice, on the vectors of `block`.
+fn orthonormalise(block: &mut [Vec<f64>]) {
+    for _ in 0..2 {
+        for c in 0..block.len() {
+            let (done, rest) = block.split_at_mut(c);
+            let v = &mut rest[0];
+            for u in done.iter() {
+                let h: f64 = u.iter().zip(v.iter()).map(|(a, b)| a * b).sum();
+                v.iter_mut().zip(u).for_each(|(x, u)| *x -= h * u);
+            }
+            let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if norm > 0.0 {
+                v.iter_mut().for_each(|x| *x /= norm);
+            }
+        }
+    }
 }
 
 /// The reduced row-echelon form of a basis (Gauss-Jordan with complete
@@ -254,6 +431,53 @@ mod tests {
         assert!(matches!(analyse(&p, &vals), Analysis::NonFinite { .. }));
     }
 
+    /// The `n x n` second-difference matrix `tridiag(-1, 2, -1)`, with
+    /// `1` in its corners when `free` (then singular, of null vector
+    /// `(1, ..., 1)`).
+    fn laplacian(n: usize, free: bool) -> (Pattern, Vec<f64>) {
+        let p = Pattern::new(n, (1..n).flat_map(|i| [(i - 1, i), (i, i - 1)]));
+        let vals = p
+            .entries()
+            .map(|(i, j, _)| match (i == j, free && (i == 0 || i == n - 1)) {
+                (true, true) => 1.0,
+                (true, false) => 2.0,
+                _ => -1.0,
+            })
+            .collect();
+        (p, vals)
+    }
+
+    #[test]
+    fn beyond_the_dense_limit_inverse_iteration_finds_the_null_space() {
+        let n = 4 * DENSE_LIMIT;
+        let (p, vals) = laplacian(n, true);
+        let Analysis::NullSpace(v) = analyse(&p, &vals) else {
+            panic!("no null space found");
+        };
+        assert_eq!(v.len(), 1);
+        // (1, ..., 1), to the iteration's accuracy.
+        let x = &v[0].x;
+        assert!(
+            x.iter().all(|xi| (xi - x[0]).abs() < 1e-10),
+            "{:?}",
+            &x[..4]
+        );
+        // Without the free ends: regular, s_min / s_max =
+        // sin^2(pi / (2 (n + 1))) / cos^2(pi / (2 (n + 1))) = 1.5e-7 (the
+        // power iteration's s_max is within a few per cent).
+        let (p, vals) = laplacian(n, false);
+        let Analysis::Regular { smallest } = analyse(&p, &vals) else {
+            panic!("not regular");
+        };
+        let exact = (std::f64::consts::PI / (2.0 * (n + 1) as f64))
+            .tan()
+            .powi(2);
+        assert!(
+            (smallest / exact - 1.0).abs() < 0.1,
+            "{smallest} against {exact}"
+        );
+    }
+
     #[test]
     fn an_empty_column_is_found_beyond_the_dense_limit() {
         let n = DENSE_LIMIT + 1;
@@ -271,7 +495,5 @@ mod tests {
         };
         assert_eq!(v.len(), 1);
         assert_eq!(v[0].x.iter().position(|x| *x == 1.0), Some(7));
-        vals.iter_mut().for_each(|v| *v = 1.0);
-        assert_eq!(analyse(&p, &vals), Analysis::Undetermined);
     }
 }
