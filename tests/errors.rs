@@ -135,6 +135,46 @@ fn a_soft_pinned_beam_in_statics_is_a_null_space_not_ill_conditioning() {
 }
 
 #[test]
+fn a_finely_meshed_soft_pendulum_names_its_free_rotation_too() {
+    // 2500 elements, 10 004 unknowns: beyond the dense SVD, by inverse
+    // iteration, whose bending modes near 1e-12 of the stiffest must not
+    // hide the free rotation (1.2 s here, most of it statics' own).
+    let mut scene = samples::pendulum(2500);
+    for body in scene.bodies.values_mut() {
+        if let BodyDef::AncfBeam { youngs_modulus, .. } = body {
+            *youngs_modulus *= 1e-4;
+        }
+    }
+    let text = simulation::solve_static(&scene).unwrap_err().to_string();
+    assert!(
+        text.ends_with(
+            "is singular: body 'beam' can rotate freely about (0, 0): no joint or force holds it"
+        ),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_double_pendulum_in_statics_is_a_mechanism_of_two_bodies() {
+    let scene = Scene::from_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/scenes/double_pendulum.json"
+    ))
+    .unwrap();
+    let e = simulation::solve_static(&scene).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains(
+            "is singular: bodies 'beam', 'link' can move freely together in 2 independent ways \
+             (a mechanism; one: "
+        ),
+        "{text}"
+    );
+    assert_static_wording(&text);
+    assert!(e.hint().contains("held by a joint"), "{}", e.hint());
+}
+
+#[test]
 fn a_soft_cantilever_in_statics_converges() {
     // The cantilever at E x 1e-4 (q L^3 / EI = 163) is not singular: its
     // clamp holds every rigid motion. It hangs nearly vertical; the

@@ -189,10 +189,10 @@ pub(crate) fn cause(dae: &impl Dae, vals: &[f64], q: &[f64]) -> Cause {
     }
 }
 
-/// `joints[j] (label)` of constraint row `r`.
+/// `joints[j]'s multiplier fy` (its reaction's name) of constraint row `r`.
 fn row_name(model: &Model, r: usize) -> String {
     match model.row_labels().nth(r) {
-        Some((joint, label)) => format!("joints[{joint}] ({label})"),
+        Some((joint, label)) => format!("joints[{joint}]'s multiplier {label}"),
         None => format!("constraint row {r}"),
     }
 }
@@ -219,6 +219,9 @@ fn significant(y: &[f64]) -> impl Iterator<Item = usize> + '_ {
 enum Finding {
     /// One body's free motion.
     Free { body: String, motion: Motion },
+    /// A mechanism's: the bodies it moves (names quoted) and each one's
+    /// part, in words.
+    Mechanism { bodies: String, parts: String },
     /// Anything else, in words.
     Other(String),
 }
@@ -265,12 +268,10 @@ fn describe(l: Layout, nq: usize, q: &[f64], v: &NullVector) -> Finding {
                 .iter()
                 .map(|(b, m)| format!("'{}' {}", b.name(), third_person(m)))
                 .collect();
-            Finding::Other(format!(
-                "bodies {} can move freely together (a mechanism: {}): no joint or force holds \
-                 that motion",
-                names.join(", "),
-                each.join(", ")
-            ))
+            Finding::Mechanism {
+                bodies: names.join(", "),
+                parts: each.join(", "),
+            }
         }
     }
 }
@@ -424,12 +425,21 @@ fn node_range((first, last): (usize, usize)) -> String {
 
 /// The findings as phrases, one per body for the free motions of one
 /// body ("body 'b' can translate freely along x and rotate freely: no
-/// joint or force holds it"), repeated ones once.
+/// joint or force holds it"), one per set of bodies for a mechanism's
+/// (whose basis is arbitrary: the first is given as an example), repeated
+/// ones once.
 fn words(findings: impl Iterator<Item = Finding>) -> Vec<String> {
     let mut bodies: Vec<(String, Vec<Motion>)> = Vec::new();
+    let mut mechanisms: Vec<(String, String, usize)> = Vec::new();
     let mut other: Vec<String> = Vec::new();
     for f in findings {
         match f {
+            Finding::Mechanism { bodies, parts } => {
+                match mechanisms.iter_mut().find(|m| m.0 == bodies) {
+                    Some(m) => m.2 += 1,
+                    None => mechanisms.push((bodies, parts, 1)),
+                }
+            }
             Finding::Free { body, motion } => match bodies.iter_mut().find(|b| b.0 == body) {
                 Some((_, motions)) if motions.contains(&motion) => {}
                 Some((_, motions)) => motions.push(motion),
@@ -454,5 +464,101 @@ fn words(findings: impl Iterator<Item = Finding>) -> Vec<String> {
         };
         format!("body '{body}' can {verbs}: {why}")
     });
-    free.chain(other).collect()
+    let mechanisms = mechanisms.into_iter().map(|(bodies, parts, count)| {
+        if count == 1 {
+            format!(
+                "bodies {bodies} can move freely together (a mechanism: {parts}): no joint or \
+                 force holds that motion"
+            )
+        } else {
+            format!(
+                "bodies {bodies} can move freely together in {count} independent ways (a \
+                 mechanism; one: {parts}): no joint or force holds them"
+            )
+        }
+    });
+    free.chain(mechanisms).chain(other).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scene;
+
+    /// A bar `bar` (centre (0.5, 0), mass 1, inertia 0.1) pinned to the
+    /// ground at its end (0, 0) by joints[0], and joints[1], a second
+    /// revolute at the same place (rows 2 and 3): its model.
+    fn pinned_bar() -> Model {
+        let scene = Scene::from_json(
+            r#"{"bodies": {"bar": {"type": "rigid", "position": [0.5, 0.0], "mass": 1.0,
+                                   "inertia": 0.1}},
+                "joints": [{"type": "revolute", "body": "bar", "point": [-0.5, 0.0],
+                            "ground": [0.0, 0.0]}],
+                "solver": {"end_time": 0.1, "step": 1e-3}}"#,
+        )
+        .unwrap();
+        Model::from_scene(&scene).unwrap()
+    }
+
+    fn physical(model: &Model) -> Layout<'_> {
+        Layout {
+            model,
+            scaling: None,
+        }
+    }
+
+    fn vector(y: Vec<f64>) -> NullVector {
+        NullVector {
+            x: y.clone(),
+            y,
+            residual: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_free_motion_is_named_by_its_body_and_centre() {
+        let model = pinned_bar();
+        let l = physical(&model);
+        let name = |y: Vec<f64>| words(std::iter::once(describe(l, 3, &[0.0; 3], &vector(y))));
+        // Rotation about the pin: d(x, y) = theta e_z x (c - pin).
+        assert_eq!(
+            name(vec![0.0, 0.5, 1.0, 0.0, 0.0]),
+            ["body 'bar' can rotate freely about (0, 0): no joint or force holds it"]
+        );
+        assert_eq!(
+            name(vec![0.0, 0.0, 1.0, 0.0, 0.0]),
+            ["body 'bar' can rotate freely: no joint or force holds its angle"]
+        );
+        assert_eq!(
+            name(vec![0.6, -0.8, 0.0, 0.0, 0.0]),
+            // The direction's larger component positive.
+            ["body 'bar' can translate freely along (-0.6, 0.8): no joint or force holds it"]
+        );
+        assert_eq!(l.coordinate_name(2), "body 'bar' angle");
+        assert_eq!(row_name(&model, 1), "joints[0]'s multiplier fy");
+    }
+
+    #[test]
+    fn a_repeated_condition_names_its_joints() {
+        // Multiplier rows only: the coordinates' part is zero.
+        let model = pinned_bar();
+        assert_eq!(
+            repeated(&model, &[1.0, 0.0]),
+            "joints[0] constrains one condition twice"
+        );
+        // The pin again as joints[1] (its rows after joints[0]'s).
+        let mut twice = model.clone();
+        let (mut rows, mut nonlinear) = (twice.rows.clone(), twice.nonlinear.clone());
+        rows.iter_mut().for_each(|r| r.joint = 1);
+        nonlinear.iter_mut().for_each(|r| r.joint = 1);
+        twice.rows.extend(rows);
+        twice.nonlinear.extend(nonlinear);
+        assert_eq!(twice.n_constraints(), 4);
+        let l = physical(&twice);
+        let v = vector(vec![0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0]);
+        assert_eq!(
+            words(std::iter::once(describe(l, 3, &[0.0; 3], &v))),
+            ["joints[1] repeats a condition already held by joints[0]"]
+        );
+    }
 }
