@@ -114,10 +114,15 @@ impl fmt::Display for Cause {
     }
 }
 
-/// The hint of a matrix found ill-conditioned.
+/// The hint of a matrix found ill-conditioned in a run.
 const CONDITIONING_HINT: &str = "the matrix is ill-conditioned, not singular: use the \
      non-dimensional scaling (solver \"scales\": \"paper\"), a smaller step, a tighter \
      solver.tolerance, or a stiffer model";
+
+/// The hint of a matrix found ill-conditioned in statics, which has no step.
+const STATIC_CONDITIONING_HINT: &str = "the matrix is ill-conditioned, not singular: use the \
+     non-dimensional scaling (solver \"scales\": \"paper\"), a tighter solver.tolerance, \
+     fewer elements, or a stiffer model";
 
 /// All failures of flexmb: invalid input and failed or unphysical solutions.
 #[derive(Debug, Clone, PartialEq)]
@@ -258,14 +263,25 @@ impl Error {
                  solver.tolerance"
             }
             Error::Singular {
+                at,
                 cause: Cause::NullSpace(_),
                 ..
-            } => {
+            } if at.statics => {
                 "hold each free motion named above by a joint, a spring or a stiffness (a \
                  mechanism has no static equilibrium: run it dynamically), or remove the \
                  repeated joint"
             }
-            Error::Singular { cause, .. } if cause.ill_conditioned() => CONDITIONING_HINT,
+            Error::Singular {
+                cause: Cause::NullSpace(_),
+                ..
+            } => "give each coordinate named above mass, or remove the repeated joint",
+            Error::Singular { at, cause, .. } if cause.ill_conditioned() => {
+                if at.statics {
+                    STATIC_CONDITIONING_HINT
+                } else {
+                    CONDITIONING_HINT
+                }
+            }
             Error::Singular {
                 cause: Cause::NonFinite { .. },
                 ..
@@ -273,7 +289,7 @@ impl Error {
             Error::Singular { .. } => {
                 "check that no joint repeats another and that every coordinate has mass or \
                  stiffness; if so, the matrix is ill-conditioned: try the non-dimensional \
-                 scaling (solver \"scales\": \"paper\") or a smaller step"
+                 scaling (solver \"scales\": \"paper\")"
             }
             Error::Inconsistent { .. } => {
                 "check the joints' points and the drivers' initial values: the scene's initial \
@@ -286,7 +302,9 @@ impl Error {
                 "check that every body is held by a joint: a mechanism such as a pendulum has no \
                  stable static equilibrium to find from its initial state; run it dynamically instead"
             }
-            Error::NoEquilibrium { cause, .. } if cause.ill_conditioned() => CONDITIONING_HINT,
+            Error::NoEquilibrium { cause, .. } if cause.ill_conditioned() => {
+                STATIC_CONDITIONING_HINT
+            }
             Error::NoEquilibrium { .. } => {
                 "the structure may not carry the full load (buckling, a snap-through) or its \
                  equilibrium lies far from the initial state: check the loads and the stiffness, \

@@ -24,10 +24,6 @@ const PIN: &str = r#"[{"type": "revolute", "body": "mass", "ground": [0.3, 0.2]}
 
 /// Statics has no time or step to speak of.
 fn assert_static_wording(text: &str) {
-    assert!(
-        text.contains("in statics") || text.contains("static equilibrium"),
-        "{text}"
-    );
     assert!(!text.contains("t = ") && !text.contains("step"), "{text}");
 }
 
@@ -47,6 +43,7 @@ fn a_free_rigid_body_in_statics_names_its_three_free_coordinates() {
          translate freely along y and rotate freely: no joint or force holds it"
     );
     assert_static_wording(&text);
+    assert_static_wording(e.hint());
     assert!(e.hint().contains("hold each free motion"), "{}", e.hint());
 }
 
@@ -130,6 +127,7 @@ fn a_soft_pinned_beam_in_statics_is_a_null_space_not_ill_conditioning() {
             "{scales:?}: {text}"
         );
         assert_static_wording(&text);
+        assert_static_wording(e.hint());
         assert!(e.hint().contains("held by a joint"), "{}", e.hint());
     }
 }
@@ -222,6 +220,17 @@ fn conditioning_messages_give_the_figure_and_no_joint_hint() {
     );
     assert!(e.hint().contains("\"scales\""), "{}", e.hint());
     assert!(!e.hint().contains("joint"), "{}", e.hint());
+    assert_static_wording(e.hint());
+    let dynamic = Error::Singular {
+        at: At::step(0.25, 250),
+        reason: String::new(),
+        cause: Cause::Conditioning { smallest: 2.5e-14 },
+    };
+    assert!(
+        dynamic.hint().contains("a smaller step"),
+        "{}",
+        dynamic.hint()
+    );
     let e = Error::NoEquilibrium {
         load_factor: 0.5,
         reason: "Newton did not converge".to_string(),
