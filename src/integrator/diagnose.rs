@@ -14,6 +14,11 @@
 //! `|theta| L <= 1e-6 |t|` (`L` the model's size), a rotation about the
 //! centre `c = p + e_z x t_p / theta` otherwise, and a deformation when the
 //! fit leaves more than 1e-3 of the beam's motion.
+//!
+//! A beam's stiffness is positive, so a nearly free deformation is a fine
+//! mesh's softest bending within round-off of zero: a null space of such
+//! deformations alone is reported as ill-conditioning (with its smallest
+//! relative singular value), and beside a free motion it is left out.
 
 use nalgebra::{Matrix3, Vector3};
 
