@@ -267,9 +267,11 @@ impl Error {
                 cause: Cause::NullSpace(_),
                 ..
             } if at.statics => {
-                "hold each free motion named above by a joint, a spring or a stiffness (a \
-                 mechanism has no static equilibrium: run it dynamically), or remove the \
-                 repeated joint"
+                "hold each free motion named above by a joint, a spring or a stiffness, or \
+                 remove the repeated joint; statics finds no equilibrium of a mechanism from its \
+                 initial state (even a hanging pendulum: its weight holds it only through the \
+                 pin's reaction, which the first tangent, at zero reactions, lacks), so run it \
+                 dynamically with damping instead"
             }
             Error::Singular {
                 cause: Cause::NullSpace(_),
