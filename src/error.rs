@@ -268,10 +268,9 @@ impl Error {
                 ..
             } if at.statics => {
                 "hold each free motion named above by a joint, a spring or a stiffness, or \
-                 remove the repeated joint; statics finds no equilibrium of a mechanism from its \
-                 initial state (even a hanging pendulum: its weight holds it only through the \
-                 pin's reaction, which the first tangent, at zero reactions, lacks), so run it \
-                 dynamically with damping instead"
+                 remove the repeated joint; a mechanism whose loads have no restoring moment where \
+                 it starts (a pendulum held horizontal) has no equilibrium nearby for statics to \
+                 find: start it near one (a pendulum hanging), or run it dynamically with damping"
             }
             Error::Singular {
                 cause: Cause::NullSpace(_),
@@ -301,8 +300,10 @@ impl Error {
                 cause: Cause::NullSpace(_),
                 ..
             } => {
-                "check that every body is held by a joint: a mechanism such as a pendulum has no \
-                 stable static equilibrium to find from its initial state; run it dynamically instead"
+                "check that every body is held by a joint: a mechanism started far from its \
+                 equilibrium (a pendulum held horizontal) gives statics a tangent without \
+                 restoring stiffness; start it near the equilibrium (a pendulum hanging), or run \
+                 it dynamically with damping"
             }
             Error::NoEquilibrium { cause, .. } if cause.ill_conditioned() => {
                 STATIC_CONDITIONING_HINT

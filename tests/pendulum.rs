@@ -207,3 +207,52 @@ fn statics_of_the_horizontal_pendulum_is_an_error_not_its_initial_state() {
         ),
     }
 }
+
+/// A rigid pendulum started off its hanging equilibrium has one, and
+/// statics finds it: statics starts from the multipliers that hold the
+/// load at rest, so the pin's reaction, through the joint's curvature,
+/// gives the first tangent the weight's restoring stiffness (from zero
+/// multipliers that tangent was singular, and every rigid pendulum failed
+/// statics). Against closed forms: the bar hangs straight down and the
+/// pin carries its weight `m g`. A beam pinned by a node has a linear
+/// joint (no curvature): its restoring stiffness is the tension's, zero
+/// in the unstressed start, so statics finds it hanging only from near
+/// its equilibrium: started straight down, its tip is stretched by its own
+/// weight, `rho g L^2 / (2 E)` (1.8e-7 m for steel), in both formulations.
+#[test]
+fn statics_finds_a_pendulum_hanging() {
+    use flexmb::prelude::*;
+    let (g, theta) = (9.81, 0.3_f64);
+    let off = [theta.sin(), -theta.cos()]; // 1 m from the pin, 0.3 rad off hanging
+    let mut b = SceneBuilder::new();
+    let bar = b.add(BarBuilder::with_mass([0.0, 0.0], off, 2.0).name("bar"));
+    let pin = b.revolute(bar.start(), Ground.at([0.0, 0.0]));
+    b.sensor("tip", bar.end()).reaction_sensor("pin", pin);
+    b.gravity([0.0, -g]);
+    let eq = simulation::solve_static(&b.build().unwrap()).unwrap();
+    let tip = eq.sensor("tip").unwrap();
+    assert!(distance(tip, [0.0, -1.0]) < 1e-9, "rigid tip {tip:?}");
+    let fy = eq.values.iter().find(|(n, _)| n == "pin.fy").unwrap().1;
+    assert!(
+        (fy.abs() - 2.0 * g).abs() < 1e-9 * 2.0 * g,
+        "pin reaction {fy}"
+    );
+
+    for formulation in [FormulationDef::LinearStiffness, FormulationDef::Nonlinear] {
+        let mut b = SceneBuilder::new();
+        let beam = BeamBuilder::new([0.0, 0.0], [0.0, -1.0], 10, STEEL, SectionDef::circle(0.02));
+        let beam = b.add(beam.formulation(formulation).name("beam"));
+        b.revolute(beam.start(), Ground.at([0.0, 0.0]));
+        b.sensor("tip", beam.end()).gravity([0.0, -g]);
+        let eq = simulation::solve_static(&b.build().unwrap()).unwrap();
+        let tip = eq.sensor("tip").unwrap();
+        let stretch = STEEL.density * g / (2.0 * STEEL.youngs_modulus);
+        // The stretch to 1e-3 of itself (a bar under its own weight is
+        // exact at the nodes), the direction to round-off.
+        assert!(tip[0].abs() < 1e-12, "{formulation:?}: tip {tip:?}");
+        assert!(
+            (-tip[1] - 1.0 - stretch).abs() < 1e-3 * stretch,
+            "{formulation:?}: tip {tip:?}, stretch {stretch:e}"
+        );
+    }
+}

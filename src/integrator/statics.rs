@@ -21,6 +21,20 @@ pub fn solve_static<D: Dae>(
 ) -> Result<(Vec<f64>, Vec<f64>, Stats), Error> {
     let mut q = q0.to_vec();
     let mut lambda = vec![0.0; dae.n_lambda()];
+    if !lambda.is_empty() {
+        // Start from the multipliers that hold the full load at rest (the
+        // initial acceleration's): a pendulum's only stiffness is its pin's
+        // reaction through the joint's curvature `(Phi_q^T lambda)_q`, which
+        // zero multipliers leave out of the first tangent, making it
+        // singular even where the body hangs at its equilibrium. Zero where
+        // that solve fails (the iteration then reports its own cause).
+        let mut a = vec![0.0; q.len()];
+        let at_rest = vec![0.0; q.len()];
+        let solved = newton.initial_acceleration(dae, 0.0, (&q, &at_rest), &mut a, &mut lambda);
+        if solved.is_err() || !lambda.iter().all(|l| l.is_finite()) {
+            lambda.fill(0.0);
+        }
+    }
     let (mut q_try, mut l_try) = (q.clone(), lambda.clone());
     let (mut load, mut inc) = (0.0_f64, 1.0_f64);
     let rest = vec![
