@@ -435,6 +435,9 @@ impl Dae for Shifted<'_> {
     fn n_q(&self) -> usize {
         self.system.n_q()
     }
+    fn layout(&self) -> Option<crate::integrator::Layout<'_>> {
+        self.system.layout()
+    }
     fn n_lambda(&self) -> usize {
         self.system.n_lambda()
     }
