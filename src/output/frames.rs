@@ -60,6 +60,10 @@ impl Frames {
     }
 }
 
+/// The most coordinates a [`FrameRecorder`] stores (8e8 bytes): a larger
+/// request takes fewer frames instead of exhausting the memory.
+pub const MAX_STORED: usize = 100_000_000;
+
 /// Records [`Frames`] of a run of `steps` steps: the observer a run calls
 /// after every step besides its [`super::Recorder`].
 #[derive(Debug, Clone)]
@@ -73,11 +77,13 @@ pub struct FrameRecorder {
 
 impl FrameRecorder {
     /// A recorder of at most `max_frames` frames (at least 1, at most one
-    /// per state: `steps + 1`) of a run of `system` over `steps` steps.
+    /// per state: `steps + 1`, and at most [`MAX_STORED`] coordinates in
+    /// all) of a run of `system` over `steps` steps.
     pub fn new(system: &System, steps: usize, max_frames: usize) -> Self {
-        let count = max_frames.clamp(1, steps.saturating_add(1));
         let model = system.model().clone();
         let n = model.n_q();
+        let affordable = (MAX_STORED / n.max(1)).max(1);
+        let count = max_frames.min(affordable).clamp(1, steps.saturating_add(1));
         Self {
             frames: Frames {
                 model,
@@ -123,6 +129,21 @@ impl FrameRecorder {
 #[cfg(test)]
 mod tests {
     use crate::simulation::Simulation;
+
+    #[test]
+    fn a_huge_request_takes_what_memory_allows() {
+        let scene = crate::samples::pendulum(4);
+        let system = crate::system::System::new(
+            crate::Model::from_scene(&scene).unwrap(),
+            crate::Scales::identity(),
+        );
+        let n = system.model().n_q();
+        // usize::MAX frames of a long run: capped by MAX_STORED, no overflow.
+        let r = super::FrameRecorder::new(&system, usize::MAX - 1, usize::MAX);
+        assert_eq!(r.count, super::MAX_STORED / n);
+        // A short run still gets one frame per state.
+        assert_eq!(super::FrameRecorder::new(&system, 10, usize::MAX).count, 11);
+    }
 
     #[test]
     fn frames_are_evenly_spaced_steps_from_first_to_last() {

@@ -225,14 +225,20 @@ pub(super) fn node_deformation(beam: &Beam, q: &[f64], fit: &RigidFit, i: usize)
     ]
 }
 
+/// Deformations below this share of the view are round-off: a rigidly
+/// moving beam's nodes differ from their fitted rigid motion by about
+/// 1e-16 of their coordinates, which the default would magnify by 1e14.
+const ROUND_OFF: f64 = 1e-10;
+
 /// The default magnification: the largest node deformation `d_max` (m)
 /// drawn as [`super::DEFORMATION_SHARE`] of the view's size `view` (m),
 /// rounded down to 1, 2 or 5 times a power of ten, and never below 1 (a
 /// deformation that is visible as it is stays as it is; no beam or no
-/// deformation: 1).
+/// deformation: 1). A deformation below [`ROUND_OFF`] of the view is the
+/// coordinates' round-off (a beam in rigid motion), not a shape: 1.
 pub(super) fn default_magnification(d_max: f64, view: f64) -> f64 {
     let m = super::DEFORMATION_SHARE * view / d_max;
-    if !(m.is_finite() && m > 1.0) {
+    if !(m.is_finite() && m > 1.0) || d_max < ROUND_OFF * view {
         return 1.0;
     }
     let decade = 10f64.powf(m.log10().floor());
@@ -246,6 +252,16 @@ pub(super) fn default_magnification(d_max: f64, view: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn round_off_is_not_magnified() {
+        // A free beam in rigid translation: 2.2e-16 m of noise in a 1 m view.
+        assert_eq!(default_magnification(2.2e-16, 1.0), 1.0);
+        assert_eq!(default_magnification(0.0, 1.0), 1.0);
+        // A real deformation just above the floor is drawn at 5 % of the view.
+        assert_eq!(default_magnification(2e-10, 1.0), 2e8);
+        assert_eq!(default_magnification(1e-3, 1.0), 50.0);
+    }
     use crate::Model;
 
     /// The beam of the 4-element pendulum, and its reference coordinates.
