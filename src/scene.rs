@@ -283,8 +283,13 @@ impl SectionDef {
     }
 
     /// A solid rectangle `width` (m, out of the plane) by `height` (m, in
-    /// the plane, across the beam): `A = w h`, `I = w h^3 / 12`.
+    /// the plane, across the beam): `A = w h`, `I = w h^3 / 12`. A size
+    /// that is not positive gives a NaN area, which validation reports
+    /// (two negative sizes would otherwise multiply to a positive one).
     pub fn rectangle(width: f64, height: f64) -> Self {
+        if !(width > 0.0 && height > 0.0) {
+            return Self::given(f64::NAN, f64::NAN);
+        }
         Self::given(width * height, width * height.powi(3) / 12.0)
     }
 

@@ -201,6 +201,12 @@ fn non_positive_lengths_and_values_are_errors() {
     let mut b = SceneBuilder::new();
     b.add(BarBuilder::solid([0.0, 0.0], [1.0, 0.0], -1.0, SectionDef::circle(0.01)).name("bar"));
     assert_eq!(invalid(&b).0, "bodies.bar.density");
+    // A rectangle of two negative sizes (whose product would be positive).
+    let mut b = SceneBuilder::new();
+    let section = SectionDef::rectangle(-0.01, -0.02);
+    b.add(BarBuilder::solid([0.0, 0.0], [1.0, 0.0], 7850.0, section).name("bar"));
+    let (location, message) = invalid(&b);
+    assert!(location.starts_with("bodies.bar"), "{location}: {message}");
     // A point before a bar's start or past its end.
     for d in [-0.1, 1.1] {
         let mut b = SceneBuilder::new();
