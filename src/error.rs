@@ -251,7 +251,9 @@ impl Error {
     /// A suggestion of what to try, for the user.
     pub fn hint(&self) -> &'static str {
         match self {
-            Error::SceneParse { .. } => "check the scene against the format in the README",
+            Error::SceneParse { .. } => {
+                "check the scene against the format in docs/scene.md (every key, unit and default)"
+            }
             Error::InvalidScene { .. } => "fix the value named above",
             Error::OverConstrained { .. } => "remove the redundant joint",
             Error::NewtonFailed { .. } => {

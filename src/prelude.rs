@@ -15,4 +15,4 @@ pub use crate::scene::{
     ScalesDef, Scene, SectionDef, SensorDef, ShapeDef, SineDef, SmoothStepDef, SolverDef,
     SpringDamperDef, StepPolicy, TorqueDef,
 };
-pub use crate::simulation::{self, Run};
+pub use crate::simulation::{self, Equilibrium, Extensions, Run, Simulation};

@@ -19,7 +19,8 @@
 //! - equal axes fitted to the whole motion (recomputed when the
 //!   magnification changes);
 //! - play, pause, a time slider and a speed (simulated seconds per wall
-//!   second; by default the run plays in about ten seconds);
+//!   second; by default a run of up to 10 s plays in about ten seconds, a
+//!   longer one in real time);
 //! - a deformation magnification for beams (see "Deformation" below), by
 //!   default the largest deformation drawn as [`DEFORMATION_SHARE`] of the
 //!   view, never below 1, shown and editable;
