@@ -167,6 +167,16 @@
       V.rails[i].forEach((s) => add([o[0] + s * a[0], o[1] + s * a[1]]));
     });
     span = Math.max(hi[0] - lo[0], hi[1] - lo[1], span);
+    if (span < 1e-6 * D.view) {
+      // No extent and no motion (a point mass at rest): the page's view
+      // size around it, not a zoom onto round-off.
+      for (let c = 0; c < 2; c++) {
+        const mid = 0.5 * (lo[c] + hi[c]);
+        lo[c] = mid - 0.5 * D.view;
+        hi[c] = mid + 0.5 * D.view;
+      }
+      span = D.view;
+    }
     const dpr = window.devicePixelRatio || 1;
     V.w = canvas.clientWidth;
     V.h = canvas.clientHeight;
@@ -588,6 +598,8 @@
     return { width: Math.max(280, w >= 900 ? Math.floor(w / 2) - 16 : w), height: 210 };
   }
 
+  const legend = (u, v) => (v == null ? "--" : format(v));
+
   function makeCharts() {
     if (!RUN) return;
     const box = $("charts");
@@ -600,8 +612,12 @@
         title: c.title + unit,
         scales: { x: { time: false } },
         cursor: { drag: { x: false, y: false } },
-        series: [{ label: "t (s)" }].concat(c.labels.map((l, i) => ({ label: l, stroke: COLORS[i % COLORS.length], width: 1.5 }))),
-        axes: [{ label: "t (s)" }, { label: c.title + unit, size: 70 }],
+        series: [{ label: "t (s)", value: legend }].concat(
+          c.labels.map((l, i) => ({ label: l, stroke: COLORS[i % COLORS.length], width: 1.5, value: legend }))
+        ),
+        // Significant digits, not uPlot's three decimals (a 3.7e-4 J
+        // energy read "0, -0, -0").
+        axes: [{ label: "t (s)" }, { label: c.title + unit, size: 70, values: (u, ticks) => ticks.map(format) }],
       });
       const u = new uPlot(opts, [decode(c.t)].concat(c.series.map(decode)), div);
       const line = document.createElement("div");
@@ -627,8 +643,11 @@
     play(false);
     setMagnification(1);
     const out = [];
+    const slider = $("time");
     for (const t of times) {
-      seekTime(t);
+      // Through the slider itself, as a user moves it.
+      slider.value = RUN ? nearestFrame(t) : Math.round(t * PHASES) % PHASES;
+      slider.dispatchEvent(new Event("input"));
       out.push({
         requested: t,
         time: S.time,
