@@ -411,21 +411,10 @@ impl Newton {
             t,
             c_mass,
             c_damp,
-            q_tilde,
-            v_tilde,
             load,
             ..
         } = *problem;
-        for ((a, &qi), &qt) in self.a.iter_mut().zip(q).zip(q_tilde) {
-            *a = c_mass * (qi - qt);
-        }
-        for (v, (&qi, (&qt, &vt))) in self
-            .v
-            .iter_mut()
-            .zip(q.iter().zip(q_tilde.iter().zip(v_tilde)))
-        {
-            *v = vt + c_damp * (qi - qt);
-        }
+        self.update_rates(q, problem);
         let x = Unknowns {
             q,
             v: &self.v,
@@ -579,6 +568,24 @@ impl Newton {
         Ok(())
     }
 
+    /// The rates Newton's unknowns `q` imply: `a = c_mass (q - q~)` and
+    /// `v = v~ + c_damp (q - q~)`, into the workspace (`v` is empty without
+    /// dampers: no pass over the velocities).
+    #[inline]
+    fn update_rates(&mut self, q: &[f64], problem: &Problem) {
+        let (c_mass, c_damp) = (problem.c_mass, problem.c_damp);
+        for ((a, &qi), &qt) in self.a.iter_mut().zip(q).zip(problem.q_tilde) {
+            *a = c_mass * (qi - qt);
+        }
+        for (v, (&qi, (&qt, &vt))) in self
+            .v
+            .iter_mut()
+            .zip(q.iter().zip(problem.q_tilde.iter().zip(problem.v_tilde)))
+        {
+            *v = vt + c_damp * (qi - qt);
+        }
+    }
+
     /// Newton on `(q, lambda)` from their given values (the predictor) for
     /// the residual `r(q, v, a, lambda) + offset` with `a = c_mass (q - q_tilde)`
     /// and `v = v_tilde + c_damp (q - q_tilde)`
@@ -640,10 +647,9 @@ impl Newton {
             t,
             c_mass,
             c_damp,
-            q_tilde,
-            v_tilde,
             offset,
             load,
+            ..
         } = *problem;
         let nq = dae.n_q();
         let mut increment = f64::INFINITY;
@@ -651,17 +657,7 @@ impl Newton {
         let mut first = f64::NAN;
         for it in 1..=self.max_iterations {
             self.iterations += 1;
-            for ((a, &qi), &qt) in self.a.iter_mut().zip(q.iter()).zip(q_tilde) {
-                *a = c_mass * (qi - qt);
-            }
-            // Empty without dampers: no pass over the velocities.
-            for (v, (&qi, (&qt, &vt))) in self
-                .v
-                .iter_mut()
-                .zip(q.iter().zip(q_tilde.iter().zip(v_tilde)))
-            {
-                *v = vt + c_damp * (qi - qt);
-            }
+            self.update_rates(q, problem);
             let x = Unknowns {
                 q,
                 v: &self.v,
