@@ -257,6 +257,12 @@ fn create(path: &str) -> Result<std::fs::File, Error> {
     })
 }
 
+/// The output file of an optional flag, created before any computing (a
+/// path that cannot be written fails at once), with its path.
+fn create_optional(path: Option<&str>) -> Result<Option<(&str, std::fs::File)>, Error> {
+    path.map(|p| create(p).map(|f| (p, f))).transpose()
+}
+
 /// Writes `text` to the open `file` at `path`.
 fn write_all(path: &str, mut file: std::fs::File, text: &str) -> Result<(), Error> {
     file.write_all(text.as_bytes()).map_err(|e| Error::Io {
@@ -275,16 +281,8 @@ fn modes(args: &Args, scene: &Scene) -> Result<String, Error> {
             feature: "report",
         });
     }
-    let csv = args
-        .csv
-        .as_deref()
-        .map(|p| create(p).map(|f| (p, f)))
-        .transpose()?;
-    let html = args
-        .html
-        .as_deref()
-        .map(|p| create(p).map(|f| (p, f)))
-        .transpose()?;
+    let csv = create_optional(args.csv.as_deref())?;
+    let html = create_optional(args.html.as_deref())?;
     let options = flexmb::modes::ModeOptions {
         count: args.count,
         about: args.about,
@@ -474,11 +472,7 @@ fn execute(args: &Args) -> Result<String, Error> {
                 })
         })
         .transpose()?;
-    let html = args
-        .html
-        .as_deref()
-        .map(|p| create(p).map(|f| (p, f)))
-        .transpose()?;
+    let html = create_optional(args.html.as_deref())?;
     let run = match html {
         Some((path, file)) => {
             let (run, page) = run_page(&title(args), &scene, sim)?;
