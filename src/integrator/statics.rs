@@ -10,8 +10,11 @@ use crate::error::{At, Cause, Error};
 /// Smallest load increment tried before giving up.
 const MIN_LOAD_STEP: f64 = 1.0 / 1024.0;
 
+/// The reason a singular statics matrix gives when no null space names
+/// its cause.
 const SINGULAR_STATIC: &str = "the structure is a mechanism (a rigid-body motion is not held by any joint), \
-     or a constraint is redundant; a free mechanism such as a pendulum has no static equilibrium to find";
+     or a constraint is redundant; a mechanism started where its loads have no restoring moment \
+     (a pendulum held horizontal) has no equilibrium nearby";
 
 /// Solves for the static equilibrium from `q0`; returns `(q, lambda, stats)`.
 pub fn solve_static<D: Dae>(
