@@ -77,7 +77,7 @@ pub struct FrameRecorder {
 
 impl FrameRecorder {
     /// A recorder of at most `max_frames` frames (at least 1, at most one
-    /// per state: `steps + 1`, and at most [`MAX_STORED`] coordinates in
+    /// per state: `steps + 1`, and at most `MAX_STORED` = 1e8 coordinates in
     /// all) of a run of `system` over `steps` steps.
     pub fn new(system: &System, steps: usize, max_frames: usize) -> Self {
         let model = system.model().clone();
