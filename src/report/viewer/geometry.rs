@@ -14,7 +14,7 @@
 use serde_json::{Value, json};
 
 use crate::error::Result;
-use crate::model::{Force, Model, Point};
+use crate::model::{Force, Model, Point, SensorKind};
 use crate::scene::{BodyDef, Coordinate, JointDef, NodeRef, Scene};
 
 /// `p` as the page reads it.
@@ -174,6 +174,15 @@ pub(super) fn geometry(scene: &Scene, model: &Model) -> Result<Value> {
         }
     }
     let ground = unique;
+    // The points a rigid body given by its mass alone is drawn to (from its
+    // centre): those its joints and springs hold, and those its loads and
+    // sensors name (a bar's free end carrying only a sensor).
+    let mut named = held.clone();
+    named.extend(model.sensors.iter().filter_map(|s| match s.kind {
+        SensorKind::Position(p) | SensorKind::Velocity(p) => Some(p),
+        _ => None,
+    }));
+    named.extend(model.point_loads.iter().map(|l| l.point));
     let rigids: Vec<Value> = model
         .rigids
         .iter()
@@ -183,7 +192,7 @@ pub(super) fn geometry(scene: &Scene, model: &Model) -> Result<Value> {
                 _ => None,
             };
             let mut spokes: Vec<[f64; 2]> = Vec::new();
-            for p in &held {
+            for p in &named {
                 if let Point::Rigid { dof, local } = *p {
                     if dof == r.offset && local != [0.0, 0.0] && !spokes.contains(&local) {
                         spokes.push(local);
@@ -272,6 +281,29 @@ mod tests {
             },
         );
         assert_eq!(p.unwrap().position(|i| model.q0[i]), [0.15, 0.0]);
+    }
+
+    #[test]
+    fn a_bar_is_drawn_to_the_points_its_sensors_and_loads_name() {
+        use crate::prelude::*;
+        // A builder bar (mass and inertia only) pinned at its start, its
+        // free end named only by a sensor, a load at 0.2 m.
+        let mut b = SceneBuilder::new();
+        let bar = b.add(BarBuilder::with_mass([0.0, 0.0], [0.6, 0.0], 1.0).name("bar"));
+        b.revolute(bar.start(), Ground.at([0.0, 0.0]));
+        b.sensor("tip", bar.end())
+            .point_load(bar.at(0.2), [0.0, -1.0]);
+        let scene = b.build().unwrap();
+        let model = Model::from_scene(&scene).unwrap();
+        let g = geometry(&scene, &model).unwrap();
+        let spokes = &g["rigids"][0]["spokes"];
+        // Local points from the centre: the pin, the load, the tip.
+        for p in [[-0.3, 0.0], [0.3, 0.0]] {
+            assert!(spokes.as_array().unwrap().contains(&json!(p)), "{spokes}");
+        }
+        assert_eq!(spokes.as_array().unwrap().len(), 3, "{spokes}");
+        // Sensors and loads draw no ground marker.
+        assert_eq!(g["ground"], json!([[0.0, 0.0]]));
     }
 
     #[test]

@@ -11,8 +11,9 @@
 //!   coordinates: beams through their cubic Hermite shape functions
 //!   (positions and slopes of both nodes, [`curve_points`] points per
 //!   element), rigid bodies by their [`crate::scene::ShapeDef`] (a
-//!   centre-of-mass marker with bars to the points that hold it where the
-//!   scene gives only a mass and inertia), point masses, joints (revolute:
+//!   centre-of-mass marker with bars to the points its joints, springs,
+//!   loads and sensors name where the scene gives only a mass and
+//!   inertia), point masses, joints (revolute:
 //!   a ring; weld, clamp: a square; prismatic: a square on its guide;
 //!   driver: an arrow round the driven point), springs as zigzags, the
 //!   ground as hatching at every ground point;
